@@ -1,0 +1,267 @@
+"""The ``icskm`` command line.
+
+``icskm match``, ``icskm eval``, ``icskm cache``.  User errors print one
+line ``icskm: error: ...`` on stderr and exit with status 2; progress goes
+to stderr unless ``--quiet``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+
+import numpy as np
+
+from .errors import InputError
+
+log = logging.getLogger("icskm")
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2, like every other user error
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"icskm: error: {message}\n")
+        raise SystemExit(EXIT_USAGE)
+
+
+def _positive_int(s):
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
+    return v
+
+
+def _nonneg_float(s):
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {s!r}") from None
+    if not np.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative number, got {s!r}")
+    return v
+
+
+def _add_algorithm_args(p):
+    from .presets import PRESETS
+
+    g = p.add_argument_group("algorithm (defaults: the chosen --preset)")
+    g.add_argument("--preset", choices=sorted(PRESETS), default="default",
+                   help="'paper': Algorithm 1 with the paper's settings; 'default': the measured best recipe (see BENCHMARKS.md)")
+    g.add_argument("--k", type=_positive_int, help="eigenfunctions (paper: 200)")
+    g.add_argument("--iters", type=_positive_int, help="iterations (paper: 45)")
+    g.add_argument("--samples", type=_positive_int, help="sample points per iteration (paper: 2000)")
+    g.add_argument("--beta", type=_nonneg_float, help="off-diagonal penalty weight (paper: 0.1)")
+    g.add_argument("--kernel", help="gps or heat:T (paper: gps)")
+    g.add_argument("--method", choices=["icskm", "icp"], help="icskm, or the functional-map ICP baseline")
+    g.add_argument("--k-start", type=_positive_int, help="coarse-to-fine: first k (omit for fixed k)")
+    g.add_argument("--fixed-k", action="store_true", help="no coarse-to-fine schedule")
+    g.add_argument("--orientation-filter", action="store_true", default=None, help="drop sample pairs whose triangles flip")
+    g.add_argument("--seed", type=int, help="random seed (default 0)")
+    g.add_argument("--no-cache", action="store_true", help="do not read or write the eigenpair cache")
+
+
+def _options_from_args(a):
+    from dataclasses import replace
+
+    from .presets import PRESETS
+
+    o = PRESETS[a.preset]
+    changes = {}
+    for name in ("k", "iters", "samples", "beta", "kernel", "method", "seed", "orientation_filter"):
+        v = getattr(a, name, None)
+        if v is not None:
+            changes[name] = v
+    if a.k_start is not None:
+        changes["k_start"] = a.k_start
+    if a.fixed_k:
+        changes["k_start"] = None
+    if "k" in changes and o.k_start is not None and "k_start" not in changes:
+        changes["k_start"] = min(o.k_start, changes["k"])
+    try:
+        return replace(o, **changes)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+
+
+class _Progress:
+    """A one-line progress display on stderr."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.t0 = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, ev):
+        if not self.enabled:
+            return
+        from .pipeline import Phase
+
+        if isinstance(ev, Phase):
+            self._line(f"{ev.name}: {ev.detail} ({ev.seconds:.1f}s)", final=True)
+            return
+        el = ev.elapsed
+        eta = el / ev.iteration * (ev.n_iterations - ev.iteration)
+        bar = "#" * int(20 * ev.iteration / ev.n_iterations)
+        self._line(f"[{bar:<20}] iteration {ev.iteration}/{ev.n_iterations} k={ev.k} distortion {ev.distortion:.3e} "
+                   f"elapsed {el:.1f}s ETA {eta:.1f}s", final=ev.is_last or not self.tty)
+
+    def _line(self, text, final):
+        if self.tty:
+            sys.stderr.write("\r\x1b[2K" + text + ("\n" if final else ""))
+        elif final:
+            sys.stderr.write(text + "\n")
+        sys.stderr.flush()
+
+
+def _cmd_match(a) -> int:
+    from .io import atomic_write_text, read_landmarks, read_map, write_map
+    from .mesh import read_mesh
+    from .pipeline import match
+    from .validation import check_landmarks
+
+    opts = _options_from_args(a)
+    X = read_mesh(a.source)
+    Y = read_mesh(a.target)
+    pairs = None
+    if a.landmarks:
+        lmk = read_landmarks(a.landmarks)
+        pairs = check_landmarks(lmk.pairs, X.n_vertices, Y.n_vertices, path=a.landmarks)
+    init = a.init or ("landmarks" if pairs is not None else "auto")
+    if init == "landmarks":
+        if pairs is None:
+            raise InputError("--init landmarks needs --landmarks FILE")
+        check_landmarks(pairs, X.n_vertices, Y.n_vertices, minimum=3, path=a.landmarks)
+    elif init != "auto":
+        init = read_map(init, X.n_vertices, Y.n_vertices)
+    res = match(X, Y, opts, landmarks=pairs, init=init, cache=not a.no_cache, progress=_Progress(not a.quiet))
+    write_map(a.output, res.p2p_xy)
+    if a.inverse_out:
+        write_map(a.inverse_out, res.p2p_yx)
+    if a.report:
+        rep = res.report()
+        rep.update(source=a.source, target=a.target, n_source=X.n_vertices, n_target=Y.n_vertices)
+        atomic_write_text(a.report, json.dumps(rep, indent=1, default=_json_default) + "\n")
+    if not a.quiet:
+        sys.stderr.write(f"wrote {a.output} ({X.n_vertices} entries) in {res.timings['total']:.1f}s\n")
+    return 0
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return str(o)
+
+
+def _cmd_eval(a) -> int:
+    from .evaluate import THRESHOLDS, ProtocolSamples, geodesic_errors, summarise
+    from .io import read_map, read_pid
+    from .mesh import read_mesh
+
+    X = read_mesh(a.source)
+    Y = read_mesh(a.target)
+    p2p = read_map(a.map, X.n_vertices, Y.n_vertices)
+    if a.landmarks:
+        px, py = read_pid(a.landmarks[0]), read_pid(a.landmarks[1])
+        if len(px) != len(py):
+            raise InputError(f"the landmark files list {len(px)} and {len(py)} points")
+        from .validation import check_landmarks
+
+        pairs = check_landmarks(np.stack([px, py], 1), X.n_vertices, Y.n_vertices, path=a.landmarks[0])
+        points, truth = pairs[:, 0], pairs[:, 1]
+    else:
+        if a.gt:
+            gt = read_map(a.gt, X.n_vertices, Y.n_vertices)
+        elif X.n_vertices == Y.n_vertices:
+            gt = np.arange(X.n_vertices)
+        else:
+            raise InputError("no ground truth: the meshes differ in vertex count; give --gt MAP or --landmarks PID_SRC PID_TGT")
+        points = ProtocolSamples.for_mesh(X, a.samples).points
+        truth = gt[points]
+    err = geodesic_errors(Y, p2p, truth, points, method=a.geodesic)
+    summary = summarise(err, THRESHOLDS)
+    summary["geodesic"] = a.geodesic
+    if a.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        print(f"points evaluated: {summary['n']}  ({a.geodesic} geodesics, error / sqrt(target area))")
+        print(f"mean error: {summary['mean']:.4f}")
+        for t in THRESHOLDS:
+            print(f"within {t:<5g}: {summary[f'within_{t:g}']:5.1f} %")
+    return 0
+
+
+def _cmd_cache(a) -> int:
+    from . import cache
+
+    if a.action == "clear":
+        n = cache.clear()
+        print(f"removed {n} cached spectra from {cache.cache_dir()}")
+    else:
+        d = cache.cache_dir()
+        files = list(d.glob("*.npz")) if d.exists() else []
+        print(f"{d}: {len(files)} spectra, {sum(f.stat().st_size for f in files) / 2**20:.1f} MiB")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="icskm", description="Iterative Closest Spectral Kernel Maps: dense correspondence between triangle meshes.")
+    p.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    m = sub.add_parser("match", help="compute a dense map from SRC to TGT")
+    m.add_argument("source", metavar="SRC")
+    m.add_argument("target", metavar="TGT")
+    m.add_argument("-o", "--output", required=True, metavar="MAP", help="map file: one target vertex per source vertex")
+    m.add_argument("--landmarks", metavar="FILE", help="landmark pairs: text 'i j' lines or the studio's JSON")
+    m.add_argument("--init", metavar="auto|landmarks|FILE", help="initial map (default: landmarks if given, else auto)")
+    m.add_argument("--inverse-out", metavar="MAP_YX", help="also write the target -> source map")
+    m.add_argument("--report", metavar="JSON", help="write timings, per-iteration energy and parameters")
+    m.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    _add_algorithm_args(m)
+    m.set_defaults(func=_cmd_match)
+
+    e = sub.add_parser("eval", help="geodesic error of a map (Princeton protocol)")
+    e.add_argument("source", metavar="SRC")
+    e.add_argument("target", metavar="TGT")
+    e.add_argument("map", metavar="MAP")
+    g = e.add_mutually_exclusive_group()
+    g.add_argument("--gt", metavar="MAP", help="ground-truth map (default: identity when vertex counts agree)")
+    g.add_argument("--landmarks", nargs=2, metavar=("PID_SRC", "PID_TGT"), help="sparse ground truth from .pid files")
+    e.add_argument("--samples", type=_positive_int, default=1024, help="evenly spread source samples (default 1024)")
+    e.add_argument("--geodesic", choices=["heat", "exact"], default="heat", help="distance method (default heat)")
+    e.add_argument("--json", action="store_true", help="print the summary as JSON")
+    e.set_defaults(func=_cmd_eval)
+
+    c = sub.add_parser("cache", help="show or clear the eigenpair cache")
+    c.add_argument("action", choices=["info", "clear"], nargs="?", default="info")
+    c.set_defaults(func=_cmd_cache)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    a = parser.parse_args(argv)
+    level = logging.WARNING - 10 * min(a.verbose, 2)
+    logging.basicConfig(level=level, format="icskm: %(levelname)s: %(message)s")
+    try:
+        return a.func(a)
+    except InputError as exc:
+        sys.stderr.write(f"icskm: error: {exc}\n")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        sys.stderr.write("icskm: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

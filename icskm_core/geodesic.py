@@ -1,0 +1,89 @@
+"""Geodesic distances: heat method (default) and exact (MMP).
+
+Heat method: potpourri3d's ``MeshHeatMethodDistanceSolver`` (Crane et al.),
+which prefactors once per mesh and then costs one sparse solve per source.
+Exact: libigl's ``exact_geodesic`` (Mitchell-Mount-Papadimitriou), slower by
+two to three orders of magnitude on large meshes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["DistanceSolver", "farthest_point_sampling"]
+
+
+class DistanceSolver:
+    """Geodesic distances from vertices of one mesh.
+
+    Parameters
+    ----------
+    V : (n, 3) float64 ndarray
+    F : (m, 3) int64 ndarray
+    method : {"heat", "exact"}
+    """
+
+    def __init__(self, V: np.ndarray, F: np.ndarray, method: str = "heat"):
+        if method not in ("heat", "exact"):
+            raise ValueError(f"method must be 'heat' or 'exact', got {method!r}")
+        self.V, self.F, self.method = V, F, method
+        self._heat = None
+        if method == "heat":
+            import potpourri3d as pp3d
+
+            self._heat = pp3d.MeshHeatMethodDistanceSolver(V, F)
+
+    def from_vertex(self, i: int) -> np.ndarray:
+        """Distances from vertex ``i`` to every vertex, (n,)."""
+        if self._heat is not None:
+            return np.asarray(self._heat.compute_distance(int(i)))
+        import igl
+
+        e = np.array([], dtype=np.int64)
+        return np.asarray(igl.exact_geodesic(self.V, self.F, np.array([int(i)]), e, np.arange(len(self.V)), e))
+
+    def between(self, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """``d(sources[i], targets[i])`` for each i, (p,)."""
+        sources = np.asarray(sources, np.int64)
+        targets = np.asarray(targets, np.int64)
+        out = np.empty(len(sources))
+        if self._heat is None:
+            import igl
+
+            e = np.array([], dtype=np.int64)
+            for i, (s, t) in enumerate(zip(sources, targets)):
+                out[i] = 0.0 if s == t else float(igl.exact_geodesic(self.V, self.F, np.array([s]), e, np.array([t]), e)[0])
+            return out
+        # one solve per distinct source
+        for s in np.unique(sources):
+            sel = sources == s
+            if np.all(targets[sel] == s):
+                out[sel] = 0.0
+                continue
+            d = self._heat.compute_distance(int(s))
+            out[sel] = d[targets[sel]]
+        out[sources == targets] = 0.0
+        return out
+
+
+def farthest_point_sampling(V: np.ndarray, n: int, *, start: int = 0, F: np.ndarray | None = None) -> np.ndarray:
+    """``n`` evenly spread vertices (deterministic farthest-point sampling).
+
+    Uses Euclidean distances in R^3, or geodesic (heat method) when ``F`` is
+    given.
+
+    Returns
+    -------
+    (n,) int64 ndarray
+    """
+    V = np.asarray(V, float)
+    n = min(n, len(V))
+    idx = np.empty(n, np.int64)
+    idx[0] = start
+    solver = DistanceSolver(V, F) if F is not None else None
+    dist = np.full(len(V), np.inf)
+    for i in range(1, n):
+        d = solver.from_vertex(idx[i - 1]) if solver else np.linalg.norm(V - V[idx[i - 1]], axis=1)
+        np.minimum(dist, d, out=dist)
+        idx[i] = int(np.argmax(dist))
+    return idx

@@ -1,0 +1,471 @@
+"""Iterative Closest Spectral Kernel Maps (Algorithm 1 of the paper).
+
+The algorithm on arrays (:func:`kernel_weights`, :func:`solve_C`,
+:func:`iterate`) first, the one-call :func:`run` beside it.  Conventions:
+
+- ``Phi_x`` (n_x, k), ``Phi_y`` (n_y, k): M-orthonormal eigenfunctions of the
+  unit-area shapes, ``evals_x``, ``evals_y`` (k,).
+- ``C`` (k, k) maps Y-coefficients to X-coefficients as row vectors:
+  ``Phi_x[x] ~ Phi_y[p2p_xy[x]] @ C`` (the paper's ``A = B C``).
+- ``p2p_xy`` (n_x,) indices into Y; ``p2p_yx`` (n_y,) indices into X.
+
+The reduction (see ``ICSKM_NOTES.md``): the m^2 constraint rows are never
+built; with normalised kernels ``kX`` on the sample and ``kY`` on its
+images, ``B^T B = Q^T diag(w) Q`` and ``B^T A = Q^T diag(u) P`` where
+``w_s = sum_s' kY(s, s')^2`` and ``u_s = sum_s' kY(s, s') kX(s, s')``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import Iterator
+
+import numpy as np
+
+from .kernels import Kernel, normalised_block, parse_kernel
+from .nn import nearest, nearest_both
+
+log = logging.getLogger(__name__)
+
+__all__ = ["Options", "IterationState", "Result", "kernel_weights", "penalty", "solve_C", "iterate", "run", "map_from_C"]
+
+
+@dataclass(frozen=True)
+class Options:
+    """Parameters of a run; the defaults are the paper's.
+
+    Attributes
+    ----------
+    k : int
+        Eigenfunctions used (paper: 200).
+    iters : int
+        Iterations L (paper: 45).
+    samples : int
+        Source points drawn anew each iteration, m (paper: 2000).
+    beta : float
+        Weight of the off-diagonal penalty (paper: 0.1).
+    kernel : Kernel or str
+        ``"gps"`` (paper) or ``"heat:T"``.
+    method : {"icskm", "icp"}
+        ``"icp"`` is the functional-map ICP refinement (the t -> 0 limit).
+    k_start : int or None
+        Coarse-to-fine schedule: grow k linearly from ``k_start`` to ``k``
+        over the iterations.  ``None`` keeps k fixed (the paper).
+    orthogonal : bool
+        Project C onto the nearest orthogonal matrix after each solve
+        (isometries have orthogonal C).
+    keep_landmarks : bool
+        Landmark pairs join every sample (they are trusted).
+    orientation_filter : bool
+        Drop sample pairs whose triangle flips orientation under the map.
+    bidirectional : bool
+        Half of each sample is drawn on the target and paired with its
+        nearest source point under the current C, so that the constraints
+        cover both shapes (the source half alone can collapse many-to-one).
+    seed : int
+        Seeds the sampling; runs are reproducible.
+    """
+
+    k: int = 200
+    iters: int = 45
+    samples: int = 2000
+    beta: float = 0.1
+    kernel: Kernel = field(default_factory=Kernel)
+    method: str = "icskm"
+    k_start: int | None = None
+    orthogonal: bool = False
+    keep_landmarks: bool = True
+    orientation_filter: bool = False
+    bidirectional: bool = False
+    seed: int = 0
+
+    def __post_init__(self):
+        object.__setattr__(self, "kernel", parse_kernel(self.kernel))
+        if self.method not in ("icskm", "icp"):
+            raise ValueError(f"method must be 'icskm' or 'icp', got {self.method!r}")
+        for name, lo in (("k", 2), ("iters", 1), ("samples", 3)):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or v < lo:
+                raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+        if not (np.isfinite(self.beta) and self.beta >= 0):
+            raise ValueError(f"beta must be a non-negative number, got {self.beta!r}")
+        if self.k_start is not None and not (1 <= self.k_start <= self.k):
+            raise ValueError(f"k_start must be in [1, k={self.k}], got {self.k_start!r}")
+
+    def k_at(self, it: int) -> int:
+        """k used at iteration ``it`` (0-based)."""
+        if self.k_start is None or self.iters == 1:
+            return self.k
+        frac = it / (self.iters - 1)
+        return int(round(self.k_start + frac * (self.k - self.k_start)))
+
+    def as_dict(self) -> dict:
+        d = {f: getattr(self, f) for f in self.__dataclass_fields__}
+        d["kernel"] = str(self.kernel)
+        return d
+
+
+# ---------------------------------------------------------------- one step, on arrays
+
+def kernel_weights(P: np.ndarray, Q: np.ndarray, g_x: np.ndarray, g_y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Per-sample weights of the reduced normal equations.
+
+    Parameters
+    ----------
+    P : (m, k) ndarray
+        ``Phi_x`` at the sample.
+    Q : (m, k) ndarray
+        ``Phi_y`` at the sample's images.
+    g_x, g_y : (k,) ndarray
+        Spectral filters of the kernel on X and Y.
+
+    Returns
+    -------
+    w : (m,) ndarray
+        ``sum_s' kY(s, s')^2``: the diagonal of B^T B in sample space.
+    u : (m,) ndarray
+        ``sum_s' kY(s, s') kX(s, s')``.
+    distortion : float
+        Mean squared normalised-kernel discrepancy (the paper's Eq. 2 on the sample).
+    """
+    kX = normalised_block(P, g_x)  # (m, m)
+    kY = normalised_block(Q, g_y)  # (m, m)
+    w = np.einsum("ij,ij->i", kY, kY)
+    u = np.einsum("ij,ij->i", kY, kX)
+    kX -= kY
+    distortion = float(np.einsum("ij,ij->", kX, kX)) / kX.size
+    return w, u, distortion
+
+
+def penalty(evals_x: np.ndarray, evals_y: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """The paper's off-diagonal penalty ``W_ij^2 = |lt_i - l_j| / l_j * U_i``, (k, k).
+
+    ``l_0 = 0`` would divide by zero: column 0 (the constant function on X)
+    uses ``l_1`` in the denominator, so it is penalised like column 1 and
+    ``W_00 = 0`` (both constants have eigenvalue 0).
+    """
+    lx = np.asarray(evals_x, float).copy()
+    ly = np.asarray(evals_y, float)
+    if len(lx) > 1:
+        lx_den = lx.copy()
+        lx_den[0] = lx[1] if lx[1] > 0 else 1.0
+    else:
+        lx_den = np.ones_like(lx)
+    return np.abs(ly[:, None] - lx[None, :]) / lx_den[None, :] * U[:, None]
+
+
+def solve_C(G: np.ndarray, H: np.ndarray, W2: np.ndarray, beta: float) -> np.ndarray:
+    """Minimise ``||A - B C||^2 + beta ||W o C||^2`` column by column.
+
+    Parameters
+    ----------
+    G : (k, k) ndarray
+        ``B^T B``.
+    H : (k, k) ndarray
+        ``B^T A``.
+    W2 : (k, k) ndarray
+        Squared penalty ``W ** 2``.
+
+    Returns
+    -------
+    C : (k, k) ndarray
+        Column j solves ``(G + beta diag(W2[:, j])) c_j = H[:, j]`` (batched).
+    """
+    k = G.shape[0]
+    A = np.broadcast_to(G, (k, k, k)).copy()  # A[j] is the system of column j
+    idx = np.arange(k)
+    A[:, idx, idx] += beta * W2.T
+    # a tiny ridge keeps columns solvable when the sample spans fewer than k directions
+    A[:, idx, idx] += 1e-12 * max(1.0, float(np.trace(G)) / k)
+    return np.linalg.solve(A, H.T[:, :, None])[:, :, 0].T
+
+
+def _orthogonalise(C: np.ndarray) -> np.ndarray:
+    U, _, Vt = np.linalg.svd(C)
+    return U @ Vt
+
+
+def map_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+    """``argmin_y ||Phi_x[x] - Phi_y[y] @ C||`` for ``x`` in ``rows`` (default all)."""
+    k = C.shape[0]
+    Z = Phi_y[:, :k] @ C  # (n_y, k)
+    Q = Phi_x[:, :k] if rows is None else Phi_x[rows, :k]
+    return nearest(Q, Z)
+
+
+def maps_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Both maps from one C: ``p2p_xy`` (n_x,) and ``p2p_yx`` (n_y,)."""
+    k = C.shape[0]
+    return nearest_both(Phi_x[:, :k], Phi_y[:, :k] @ C)
+
+
+# ---------------------------------------------------------------- orientation
+
+def orientation_ok(V_y: np.ndarray, N_y: np.ndarray, tri_images: np.ndarray) -> np.ndarray:
+    """Whether triangles keep their orientation under a map.
+
+    Parameters
+    ----------
+    V_y : (n_y, 3) target positions
+    N_y : (n_y, 3) target vertex normals
+    tri_images : (t, 3) int
+        Images of the three corners of each source triangle (in source order).
+
+    Returns
+    -------
+    (t,) bool
+        True where the image triangle is oriented like the target surface
+        (or is degenerate: no evidence of a flip).
+    """
+    a, b, c = V_y[tri_images[:, 0]], V_y[tri_images[:, 1]], V_y[tri_images[:, 2]]
+    n = N_y[tri_images[:, 0]] + N_y[tri_images[:, 1]] + N_y[tri_images[:, 2]]
+    s = np.einsum("ij,ij->i", np.cross(b - a, c - a), n)
+    return s >= 0
+
+
+# ---------------------------------------------------------------- the iteration
+
+@dataclass(frozen=True, eq=False)
+class IterationState:
+    """What one iteration produced (immutable).
+
+    Attributes
+    ----------
+    iteration : int
+        1-based.
+    n_iterations : int
+    k : int
+        Eigenfunctions used in this iteration.
+    C : (k, k) ndarray (read-only)
+    distortion : float
+        Mean squared normalised-kernel discrepancy on the sample (Eq. 2).
+    n_pairs : int
+        Sample pairs that entered the solve (after the orientation filter).
+    timings : dict
+        Seconds spent per phase in this iteration.
+    elapsed : float
+        Seconds since the run started.
+    """
+
+    iteration: int
+    n_iterations: int
+    k: int
+    C: np.ndarray
+    distortion: float
+    n_pairs: int
+    timings: dict
+    elapsed: float
+    _problem: "Problem" = field(repr=False)
+
+    @property
+    def is_last(self) -> bool:
+        return self.iteration == self.n_iterations
+
+    @cached_property
+    def p2p_xy(self) -> np.ndarray:
+        """Dense map X -> Y from this iteration's C, (n_x,), computed on first use."""
+        p = map_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y)
+        p.setflags(write=False)
+        return p
+
+    def maps(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(p2p_xy, p2p_yx)`` from this iteration's C (one pass)."""
+        return maps_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The arrays a run works on (see the module docstring for conventions)."""
+
+    Phi_x: np.ndarray
+    Phi_y: np.ndarray
+    evals_x: np.ndarray
+    evals_y: np.ndarray
+    F_x: np.ndarray | None = None
+    V_y: np.ndarray | None = None
+    N_y: np.ndarray | None = None
+
+
+def iterate(
+    Phi_x: np.ndarray,
+    Phi_y: np.ndarray,
+    evals_x: np.ndarray,
+    evals_y: np.ndarray,
+    p2p_init: np.ndarray,
+    options: Options = Options(),
+    *,
+    landmarks: np.ndarray | None = None,
+    F_x: np.ndarray | None = None,
+    V_y: np.ndarray | None = None,
+    N_y: np.ndarray | None = None,
+) -> Iterator[IterationState]:
+    """Run ICSKM, yielding one :class:`IterationState` per iteration.
+
+    Parameters
+    ----------
+    Phi_x : (n_x, K) ndarray
+    Phi_y : (n_y, K) ndarray
+        Eigenfunctions, ``K >= options.k``.
+    evals_x, evals_y : (K,) ndarray
+    p2p_init : (n_x,) int ndarray
+        Initial map X -> Y.
+    options : Options
+    landmarks : (p, 2) int ndarray, optional
+        Trusted pairs (source vertex, target vertex).
+    F_x : (m, 3) int ndarray, optional
+        Source faces; with ``V_y``, ``N_y`` (target positions and vertex
+        normals) needed by the orientation filter.
+
+    Yields
+    ------
+    IterationState
+        Each yield is a cancellation point: stop iterating to cancel.
+    """
+    o = options
+    n_x, n_y = Phi_x.shape[0], Phi_y.shape[0]
+    kmax = min(o.k, Phi_x.shape[1], Phi_y.shape[1])
+    if kmax < o.k:
+        raise ValueError(f"options.k={o.k} but the spectra hold only {kmax} eigenfunctions")
+    p2p_init = np.asarray(p2p_init, np.int64)
+    if p2p_init.shape != (n_x,):
+        raise ValueError(f"p2p_init must be ({n_x},), got {p2p_init.shape}")
+    if o.orientation_filter and (F_x is None or V_y is None or N_y is None):
+        raise ValueError("the orientation filter needs F_x, V_y and N_y")
+    lm = np.zeros((0, 2), np.int64) if landmarks is None else np.asarray(landmarks, np.int64).reshape(-1, 2)
+    problem = Problem(Phi_x, Phi_y, evals_x, evals_y, F_x, V_y, N_y)
+    rng = np.random.default_rng(o.seed)
+    m = min(o.samples, n_x)
+    t_start = time.perf_counter()
+
+    # vertex -> one incident face, for the orientation filter
+    if o.orientation_filter:
+        face_of = np.zeros(n_x, np.int64)  # unreferenced vertices get face 0: harmless evidence
+        for c in (2, 1, 0):
+            face_of[F_x[:, c]] = np.arange(len(F_x))
+
+    def draw():
+        S = rng.choice(n_x, size=m, replace=False)
+        if o.keep_landmarks and len(lm):
+            S = np.setdiff1d(S, lm[:, 0], assume_unique=False)
+            S = np.concatenate([lm[:, 0], S])
+        return S
+
+    S = draw()
+    Y_S = p2p_init[S].copy()
+    T = X_T = None
+    if o.bidirectional:
+        # first iteration: preimages of target samples from the initial map
+        T = rng.choice(n_y, size=min(m // 2, n_y), replace=False)
+        inv = np.full(n_y, -1, np.int64)
+        inv[p2p_init] = np.arange(n_x)
+        have = inv[T] >= 0
+        T, X_T = T[have], inv[T[have]]
+    if o.keep_landmarks and len(lm):
+        Y_S[: len(lm)] = lm[:, 1]
+    tri_img = None
+    if o.orientation_filter:
+        tri_img = _tri_images_from_map(S, face_of, F_x, p2p_init)
+
+    for it in range(o.iters):
+        t0 = time.perf_counter()
+        k = o.k_at(it)
+        keep = np.ones(len(S), bool)
+        if tri_img is not None:
+            keep = orientation_ok(V_y, N_y, tri_img)
+            if o.keep_landmarks and len(lm):
+                keep[: len(lm)] = True
+            if keep.sum() < max(3, k // 4):  # nearly everything flipped: the filter is no evidence
+                keep[:] = True
+        src_idx, tgt_idx = S[keep], Y_S[keep]
+        if T is not None:
+            src_idx = np.concatenate([src_idx, X_T])
+            tgt_idx = np.concatenate([tgt_idx, T])
+        P = Phi_x[src_idx, :k]  # (m', k)
+        Q = Phi_y[tgt_idx, :k]  # (m', k)
+        t1 = time.perf_counter()
+        g_x, g_y = o.kernel.filter(evals_x[:k]), o.kernel.filter(evals_y[:k])
+        w, u, dist = kernel_weights(P, Q, g_x, g_y)
+        if o.method == "icp":
+            w = np.ones_like(w)
+            u = np.ones_like(u)
+        G = Q.T @ (Q * w[:, None])  # (k, k) = B^T B
+        H = Q.T @ (P * u[:, None])  # (k, k) = B^T A
+        W2 = penalty(evals_x[:k], evals_y[:k], np.diag(G).copy())
+        C = solve_C(G, H, W2, o.beta)
+        if o.orthogonal:
+            C = _orthogonalise(C)
+        t2 = time.perf_counter()
+        last = it == o.iters - 1
+        if not last:
+            S = draw()
+            need = S if not o.orientation_filter else np.unique(np.concatenate([S, F_x[face_of[S]].ravel()]))
+            img = map_from_C(C, Phi_x, Phi_y, rows=need)
+            lookup = np.empty(n_x, np.int64)
+            lookup[need] = img
+            Y_S = lookup[S]
+            if o.keep_landmarks and len(lm):
+                Y_S[: len(lm)] = lm[:, 1]
+            if o.orientation_filter:
+                tri_img = lookup[F_x[face_of[S]]]
+            if o.bidirectional:
+                T = rng.choice(n_y, size=min(m // 2, n_y), replace=False)
+                X_T = nearest(Phi_y[T, :k] @ C, Phi_x[:, :k])
+        t3 = time.perf_counter()
+        C.setflags(write=False)
+        yield IterationState(
+            iteration=it + 1,
+            n_iterations=o.iters,
+            k=k,
+            C=C,
+            distortion=dist,
+            n_pairs=int(keep.sum()),
+            timings={"kernels": t2 - t1, "nearest": t3 - t2, "total": t3 - t0},
+            elapsed=t3 - t_start,
+            _problem=problem,
+        )
+
+
+def _tri_images_from_map(S, face_of, F_x, p2p):
+    return p2p[F_x[face_of[S]]]
+
+
+@dataclass(frozen=True)
+class Result:
+    """Outcome of :func:`run`.
+
+    Attributes
+    ----------
+    p2p_xy : (n_x,) int64 ndarray
+    p2p_yx : (n_y,) int64 ndarray
+    C : (k, k) ndarray
+    history : list of dict
+        Per iteration: k, distortion, n_pairs, timings.
+    timings : dict
+        Seconds per phase of the whole run.
+    """
+
+    p2p_xy: np.ndarray
+    p2p_yx: np.ndarray
+    C: np.ndarray
+    history: list
+    timings: dict
+
+
+def run(*args, **kwargs) -> Result:
+    """Consume :func:`iterate` and compute both dense maps from the final C.
+
+    Takes the same arguments as :func:`iterate`.
+    """
+    history = []
+    state = None
+    t0 = time.perf_counter()
+    for state in iterate(*args, **kwargs):
+        history.append({"iteration": state.iteration, "k": state.k, "distortion": state.distortion,
+                        "n_pairs": state.n_pairs, "seconds": state.timings["total"]})
+    t1 = time.perf_counter()
+    p2p_xy, p2p_yx = state.maps()
+    t2 = time.perf_counter()
+    return Result(p2p_xy, p2p_yx, np.array(state.C), history, {"iterations": t1 - t0, "final_map": t2 - t1})

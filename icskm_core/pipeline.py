@@ -1,0 +1,183 @@
+"""Meshes in, maps out: the thin wrapper over the array algorithm.
+
+:func:`match_iter` walks the whole data path (spectra, initial map,
+iterations) as one generator, so the CLI's progress bar, the studio's worker
+and the tests drive the same code and can cancel between any two steps.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Iterator, Union
+
+import numpy as np
+
+from . import init as _init
+from .icskm import IterationState, Options, iterate
+from .spectrum import Spectrum, compute_spectrum
+from .validation import check_landmarks, check_map
+
+log = logging.getLogger(__name__)
+
+__all__ = ["Phase", "MatchResult", "match_iter", "match"]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """A step before the iterations (``name`` in spectrum/init), with its time."""
+
+    name: str
+    detail: str
+    seconds: float
+    payload: object = field(default=None, repr=False, compare=False)
+
+
+@dataclass(frozen=True)
+class MatchResult:
+    """Result of :func:`match`.
+
+    Attributes
+    ----------
+    p2p_xy : (n_x,) int64 ndarray
+    p2p_yx : (n_y,) int64 ndarray
+    C : (k, k) ndarray
+    history : list of dict
+    timings : dict
+        Seconds per phase: spectrum_source, spectrum_target, init,
+        iterations, final_map, total.
+    options : Options
+    init_info : dict
+    """
+
+    p2p_xy: np.ndarray
+    p2p_yx: np.ndarray
+    C: np.ndarray
+    history: list
+    timings: dict
+    options: Options
+    init_info: dict
+
+    def report(self) -> dict:
+        """JSON-ready description of the run."""
+        return {
+            "parameters": self.options.as_dict(),
+            "timings": self.timings,
+            "iterations": self.history,
+            "init": self.init_info,
+        }
+
+
+Event = Union[Phase, IterationState]
+
+
+def match_iter(
+    mesh_x,
+    mesh_y,
+    options: Options = Options(),
+    *,
+    landmarks=None,
+    init="auto",
+    cache: bool = True,
+    spectra: tuple[Spectrum, Spectrum] | None = None,
+) -> Iterator[Event]:
+    """Match two meshes, yielding a :class:`Phase` per preparation step and
+    an :class:`~icskm_core.icskm.IterationState` per iteration.
+
+    Parameters
+    ----------
+    mesh_x, mesh_y : Mesh
+        Source and target.
+    options : Options
+    landmarks : (p, 2) int array, optional
+        Trusted pairs (source vertex, target vertex).
+    init : "auto", "landmarks", or (n_x,) int array
+        Initial map: automatic (eigenfunction signs), from the landmarks
+        (needs 3 or more), or a given map (warm start).
+    cache : bool
+        Use the on-disk spectrum cache.
+    spectra : (Spectrum, Spectrum), optional
+        Precomputed spectra (skips that phase).
+    """
+    lm = None
+    if landmarks is not None and len(landmarks):
+        lm = check_landmarks(landmarks, mesh_x.n_vertices, mesh_y.n_vertices)
+    if isinstance(init, str):
+        if init not in ("auto", "landmarks"):
+            raise ValueError(f"init must be 'auto', 'landmarks' or a map array, got {init!r}")
+        if init == "landmarks":
+            check_landmarks(lm if lm is not None else [], mesh_x.n_vertices, mesh_y.n_vertices, minimum=3)
+    else:
+        init = check_map(init, mesh_x.n_vertices, mesh_y.n_vertices)
+
+    if spectra is None:
+        k_need = options.k
+        out = []
+        for side, mesh in (("source", mesh_x), ("target", mesh_y)):
+            t = time.perf_counter()
+            spec = compute_spectrum(mesh, k_need, cache=cache)
+            out.append(spec)
+            yield Phase("spectrum", f"{side} ({mesh.n_vertices} vertices{', cached' if spec.from_cache else ''})", time.perf_counter() - t, spec)
+        sx, sy = out
+    else:
+        sx, sy = spectra
+    k = min(options.k, sx.k, sy.k)
+    if k < options.k:
+        log.warning("using k=%d (the meshes are too small for k=%d)", k, options.k)
+        from dataclasses import replace
+
+        options = replace(options, k=k, k_start=None if options.k_start is None else min(options.k_start, k))
+
+    t = time.perf_counter()
+    info: dict = {}
+    if isinstance(init, np.ndarray):
+        p2p0, info["kind"] = init, "map"
+    elif init == "landmarks":
+        p2p0, info["kind"] = _init.from_landmarks(mesh_x, mesh_y, lm), "landmarks"
+    else:
+        p2p0, auto = _init.automatic(mesh_x, mesh_y, sx, sy, seed=options.seed)
+        info.update(auto, kind="auto")
+    yield Phase("init", info["kind"], time.perf_counter() - t, {"p2p": p2p0, "info": info})
+
+    yield from iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, p2p0, options, landmarks=lm,
+                       F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals)
+
+
+def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, **kwargs) -> MatchResult:
+    """Consume :func:`match_iter` and compute both dense maps.
+
+    Parameters
+    ----------
+    progress : callable, optional
+        Called with every event (Phase or IterationState).
+    **kwargs
+        As for :func:`match_iter`.
+    """
+    t0 = time.perf_counter()
+    timings: dict = {"spectrum_source": 0.0, "spectrum_target": 0.0, "init": 0.0, "iterations": 0.0}
+    history = []
+    info: dict = {}
+    state = None
+    t_it = None
+    for ev in match_iter(mesh_x, mesh_y, options, **kwargs):
+        if isinstance(ev, Phase):
+            if ev.name == "spectrum":
+                timings["spectrum_source" if ev.detail.startswith("source") else "spectrum_target"] = ev.seconds
+            else:
+                timings["init"] = ev.seconds
+                info = ev.payload["info"]
+            t_it = time.perf_counter()
+        else:
+            state = ev
+            history.append({"iteration": ev.iteration, "k": ev.k, "distortion": ev.distortion,
+                            "n_pairs": ev.n_pairs, "seconds": ev.timings["total"]})
+        if progress is not None:
+            progress(ev)
+    timings["iterations"] = time.perf_counter() - t_it
+    t = time.perf_counter()
+    p2p_xy, p2p_yx = state.maps()
+    timings["final_map"] = time.perf_counter() - t
+    timings["total"] = time.perf_counter() - t0
+    clean_info = {k: v for k, v in info.items() if k != "p2p"}
+    return MatchResult(p2p_xy, p2p_yx, np.array(state.C), history, timings, options, clean_info)

@@ -1,0 +1,23 @@
+"""Named parameter sets for :class:`~icskm_core.icskm.Options`.
+
+``paper``
+    Algorithm 1 with the paper's settings (k = 200 fixed, 45 iterations,
+    2000 samples, beta = 0.1, GPS).
+``default``
+    The recipe measured best so far on the TOSCA pairs tried: the same
+    algorithm with a coarse-to-fine schedule for k (10 -> 200) and
+    beta = 1.  On cat0 -> cat6 from 5 ground-truth landmarks it gives
+    53 / 83 / 100 % within 0.025 / 0.05 / 0.1 against the paper recipe's
+    36 / 69 / 97 (measured by ``benchmarks/`` scripts; see BENCHMARKS.md).
+"""
+
+from __future__ import annotations
+
+from .icskm import Options
+
+__all__ = ["PRESETS"]
+
+PRESETS: dict[str, Options] = {
+    "paper": Options(),
+    "default": Options(k_start=10, beta=1.0),
+}

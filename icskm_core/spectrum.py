@@ -1,0 +1,296 @@
+"""Laplace-Beltrami spectrum: cotangent stiffness, lumped mass, eigenpairs.
+
+Conventions: ``L`` is the cotangent stiffness matrix, positive
+semi-definite (``L @ 1 = 0``); ``M`` the lumped (Voronoi) mass matrix.  The
+mesh is scaled to unit area first, so eigenvalues of different shapes are
+comparable.  Eigenvectors are M-orthonormal (``evecs.T @ M @ evecs = I``),
+column 0 is the constant function.
+
+The eigensolver is shift-invert Lanczos (ARPACK) with two changes over a
+plain ``eigsh(L, k, M, sigma=...)``: a sparse LU with a symmetric ordering
+and no pivoting, and, for large ``k``, *spectrum slicing*: the wanted range
+is solved as consecutive overlapping windows, merged and checked (see
+:func:`eigenpairs`).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+
+log = logging.getLogger(__name__)
+
+__all__ = ["laplacian", "eigenpairs", "Spectrum", "compute_spectrum"]
+
+#: bump when the numerical recipe changes, to invalidate cached spectra
+SPECTRUM_VERSION = 1
+
+
+def laplacian(V: np.ndarray, F: np.ndarray) -> tuple[sp.csc_matrix, sp.csc_matrix]:
+    """Cotangent stiffness and Voronoi lumped mass.
+
+    Parameters
+    ----------
+    V : (n, 3) float64 ndarray
+    F : (m, 3) int64 ndarray
+
+    Returns
+    -------
+    L : (n, n) csc_matrix
+        Positive semi-definite stiffness, rows sum to zero.
+    M : (n, n) csc_matrix
+        Diagonal lumped mass; its trace is the surface area.
+    """
+    import igl
+
+    L = -igl.cotmatrix(V, F)
+    M = igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)
+    d = M.diagonal()
+    if np.any(d <= 0):
+        # unreferenced or fully degenerate vertices: give them a tiny mass so
+        # the generalised problem stays definite (they decouple, eigenvalue large)
+        tiny = max(float(d[d > 0].min()) if np.any(d > 0) else 1.0, 1e-300) * 1e-6
+        d = np.where(d > 0, d, tiny)
+        M = sp.diags(d).tocsc()
+        L = (L + sp.diags(np.where(np.abs(L).sum(axis=1).A1 == 0, tiny, 0.0))).tocsc()
+    return sp.csc_matrix(L), sp.csc_matrix(M)
+
+
+# ---------------------------------------------------------------- eigensolver
+
+def _solve_window(L, M, k, sigma, seed, ncv=None):
+    """The ``k`` eigenpairs nearest ``sigma`` (a contiguous window), ascending."""
+    A = (L - sigma * M).tocsc()
+    # Symmetric ordering without pivoting: ~80x faster to factor than SuperLU's
+    # default partial pivoting on these matrices.  Exact for sigma < 0 (A is
+    # PD); for interior shifts the pairs are verified by their residuals.
+    lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    op = sla.LinearOperator(A.shape, matvec=lu.solve, dtype=np.float64)
+    v0 = np.random.default_rng(seed).standard_normal(A.shape[0])
+    n = A.shape[0]
+    ncv = min(n - 1, ncv or max(2 * k + 1, 20))
+    evals, evecs = sla.eigsh(L, k=k, M=M, sigma=sigma, OPinv=op, v0=v0, ncv=ncv, tol=1e-10)
+    order = np.argsort(evals)
+    return evals[order], evecs[:, order]
+
+
+def _complement(L, M, found, U):
+    """Eigenpairs in span(U) that are M-orthogonal to span(found) (Rayleigh-Ritz).
+
+    Handles degenerate clusters cut by a window edge: the new directions are
+    found collectively (by the rank of the projected block), not vector by vector.
+    """
+    R = U - found @ (found.T @ (M @ U))  # (n, w): part of U outside span(found)
+    G = R.T @ (M @ R)
+    g, Z = np.linalg.eigh(0.5 * (G + G.T))
+    sel = g > 0.25  # directions at least half outside the found space
+    if not sel.any():
+        return np.zeros(0), np.zeros((U.shape[0], 0))
+    B = R @ (Z[:, sel] / np.sqrt(g[sel]))  # M-orthonormal basis of the new directions
+    T = B.T @ (L @ B)
+    theta, Y = np.linalg.eigh(0.5 * (T + T.T))
+    return theta, B @ Y
+
+
+def count_below(L, M, sigma: float) -> int:
+    """Number of eigenvalues of ``L phi = lambda M phi`` below ``sigma`` (inertia of L - sigma M)."""
+    lu = sla.splu((L - sigma * M).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                  options=dict(SymmetricMode=True))
+    return int((lu.U.diagonal() < 0).sum())
+
+
+def residuals(L, M, evals, evecs) -> np.ndarray:
+    """Residuals ``||L u - lambda M u||`` relative to ``(|lambda| + mean|lambda|) ||M u||``, (k,).
+
+    The mean eigenvalue in the scale keeps the constant pair (lambda = 0)
+    from dividing by zero.
+    """
+    LU = L @ evecs
+    MU = M @ evecs
+    num = np.linalg.norm(LU - MU * evals[None, :], axis=0)
+    den = (np.abs(evals) + np.abs(evals).mean()) * np.linalg.norm(MU, axis=0) + 1e-300
+    return num / den
+
+
+def eigenpairs(L, M, k: int, *, window: int | None = 70) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` smallest eigenpairs of ``L phi = lambda M phi``.
+
+    Parameters
+    ----------
+    L, M : (n, n) sparse
+        Stiffness (PSD) and mass (diagonal, PD).
+    k : int
+        Number of eigenpairs, ``1 <= k < n``.
+    window : int or None
+        Pairs per spectral window (spectrum slicing); ``None`` solves all
+        ``k`` in one shift-invert run (the plain method).
+
+    Returns
+    -------
+    evals : (k,) float64 ndarray, ascending, ``evals[0] ~ 0``.
+    evecs : (n, k) float64 ndarray, M-orthonormal.
+
+    Notes
+    -----
+    ARPACK's work grows faster than linearly in the pairs wanted, so the
+    range is cut into windows of ``window`` pairs: the first nearest a small
+    negative shift (the lowest pairs), each next one centred just above the
+    highest pair found, using the eigenvalue density seen so far, and
+    overlapping it.  Windows are merged by M-projection (pairs already
+    spanned are dropped, so degenerate clusters split by a window edge are
+    completed, not duplicated); every pair's residual is checked at the end.
+    """
+    n = L.shape[0]
+    if not 1 <= k < n:
+        raise ValueError(f"k must be in [1, {n - 1}] for a mesh of {n} vertices, got {k}")
+    t0 = time.perf_counter()
+    shift = -1e-6 * float(np.mean(L.diagonal()) / np.mean(M.diagonal()))  # just below 0: L - shift M is PD
+    if window is None or k <= window + 20 or n < 3 * window:
+        evals, evecs = _solve_window(L, M, k, shift, 0)
+        how = "1 window"
+    else:
+        try:
+            evals, evecs, nwin = _sliced(L, M, k, window, shift)
+            how = f"{nwin} windows"
+        except _SlicingFailed as exc:
+            log.warning("spectrum slicing failed (%s); solving in one window", exc)
+            evals, evecs = _solve_window(L, M, k, shift, 0)
+            how = "1 window (fallback)"
+    if abs(evals[0]) < 1e-8 * max(1.0, abs(evals[-1])):
+        evals[0] = 0.0
+    log.info("eigenpairs: n=%d k=%d (%s) in %.2fs", n, k, how, time.perf_counter() - t0)
+    return evals, evecs
+
+
+class _SlicingFailed(RuntimeError):
+    pass
+
+
+def _sliced(L, M, k, window, shift):
+    n = L.shape[0]
+    ncv = window + 30
+    overlap = max(8, window // 7)
+    evals, evecs = _solve_window(L, M, window, shift, 0, ncv)
+    nwin = 1
+    while len(evals) < k:
+        top = evals[-1]
+        half = evals[len(evals) // 2 :]
+        density = (len(half) - 1) / max(half[-1] - half[0], 1e-12)  # pairs per unit lambda
+        want = min(window, k - len(evals) + 2 * overlap)
+        centre = top + (want / 2 - overlap) / density
+        # the found set is complete below the cluster at its top (a window edge
+        # may have cut that cluster): the next window must reach below it
+        edge = evals[np.searchsorted(evals, top * (1 - 2e-3))]
+        for attempt in range(6):
+            w, U = _solve_window(L, M, want, centre, nwin, want + 30)
+            nwin += 1
+            if w[0] < edge * (1 - 1e-3):
+                break
+            if attempt % 2:  # clusters wider than the window: widen it
+                want = min(2 * want, n - 2)
+            centre = edge + (centre - edge) / 3  # too little overlap: pull the window down
+        else:
+            raise _SlicingFailed("could not place an overlapping window")
+        new_vals, new_vecs = _complement(L, M, evecs, U)
+        evals = np.concatenate([evals, new_vals])
+        evecs = np.concatenate([evecs, new_vecs], axis=1)
+        order = np.argsort(evals)
+        evals, evecs = evals[order], evecs[:, order]
+        fresh = new_vals
+        if not len(fresh):
+            raise _SlicingFailed("a window found no new eigenpairs")
+    # completeness: Sylvester's law of inertia counts the eigenvalues below a
+    # shift in a gap; a Krylov window can miss members of a degenerate cluster
+    j = k
+    while j < len(evals) and evals[j] - evals[j - 1] <= 1e-6 * max(1.0, evals[j]):
+        j += 1
+    if j < len(evals):
+        below = count_below(L, M, 0.5 * (evals[j - 1] + evals[j]))
+        if below != j:
+            raise _SlicingFailed(f"{below} eigenvalues lie below the shift, {j} were found")
+    evals, evecs = evals[:k].copy(), np.ascontiguousarray(evecs[:, :k])
+    res = residuals(L, M, evals, evecs)
+    if res.max() > 1e-6:
+        raise _SlicingFailed(f"inaccurate pairs (residual {res.max():.1e})")
+    return evals, evecs, nwin
+
+
+# ---------------------------------------------------------------- Spectrum
+
+@dataclass(frozen=True)
+class Spectrum:
+    """Eigenpairs of a unit-area-normalised mesh.
+
+    Attributes
+    ----------
+    evals : (k,) float64 ndarray
+    evecs : (n, k) float64 ndarray
+        M-orthonormal for the unit-area mass ``mass``.
+    mass : (n,) float64 ndarray
+        Lumped vertex areas of the unit-area mesh (sum to 1).
+    scale : float
+        Factor applied to the mesh (1 / sqrt(original area)).
+    timings : dict
+    """
+
+    evals: np.ndarray
+    evecs: np.ndarray
+    mass: np.ndarray
+    scale: float
+    timings: dict = field(default_factory=dict, compare=False)
+    from_cache: bool = field(default=False, compare=False)
+
+    @property
+    def k(self) -> int:
+        return self.evals.shape[0]
+
+    def truncated(self, k: int) -> "Spectrum":
+        """The first ``k`` eigenpairs."""
+        if k > self.k:
+            raise ValueError(f"the spectrum has {self.k} eigenpairs, {k} were asked for")
+        return Spectrum(self.evals[:k], self.evecs[:, :k], self.mass, self.scale, self.timings, self.from_cache)
+
+
+def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | None = 70) -> Spectrum:
+    """Eigenpairs of ``mesh`` scaled to unit area, cached on disk.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    k : int
+        Eigenpairs wanted (clipped to ``n_vertices - 1`` with a warning).
+    cache : bool
+        Read and write the on-disk cache (see :mod:`icskm_core.cache`).
+    window : int or None
+        See :func:`eigenpairs`.
+    """
+    from . import cache as _cache
+
+    mesh.check_usable()
+    n = mesh.n_vertices
+    if k >= n:
+        log.warning("%s: k=%d is not below the vertex count %d; using k=%d", mesh.name, k, n, n - 1)
+        k = n - 1
+    key = _cache.spectrum_key(mesh.fingerprint, k, SPECTRUM_VERSION)
+    if cache:
+        hit = _cache.load_spectrum(key, n, k)
+        if hit is not None:
+            log.info("%s: spectrum (k=%d) from cache", mesh.name, k)
+            return hit
+    t0 = time.perf_counter()
+    scale = 1.0 / np.sqrt(mesh.area)
+    L, M = laplacian(mesh.V * scale, mesh.F)
+    t1 = time.perf_counter()
+    evals, evecs = eigenpairs(L, M, k, window=window)
+    t2 = time.perf_counter()
+    spec = Spectrum(evals, evecs, M.diagonal().copy(), float(scale), {"laplacian": t1 - t0, "eigen": t2 - t1})
+    if cache:
+        _cache.store_spectrum(key, spec)
+    return spec
+

@@ -1,0 +1,112 @@
+import numpy as np
+import pytest
+
+from icskm_core.errors import MeshError
+from icskm_core.mesh import Mesh, read_mesh, write_off
+from icskm_core.shapes import icosphere
+
+
+def _off(path, V, F, extra=""):
+    lines = ["OFF", f"{len(V)} {len(F)} 0"] + [" ".join(map(str, v)) for v in V] + [f"{len(f)} " + " ".join(map(str, f)) for f in F]
+    path.write_text("\n".join(lines) + "\n" + extra)
+    return path
+
+
+TRI = (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], float), [[0, 1, 2], [1, 3, 2]])
+
+
+def test_off_roundtrip_keeps_vertex_order(tmp_path):
+    V, F = icosphere(1)
+    write_off(tmp_path / "s.off", V, F)
+    m = read_mesh(tmp_path / "s.off")
+    np.testing.assert_allclose(m.V, V, rtol=1e-8)
+    np.testing.assert_array_equal(m.F, F)
+
+
+@pytest.mark.parametrize("ext", ["obj", "ply", "stl"])
+def test_meshio_formats(tmp_path, ext):
+    import meshio
+
+    V, F = icosphere(1)
+    p = tmp_path / f"s.{ext}"
+    meshio.write(p, meshio.Mesh(V, [("triangle", F)]))
+    m = read_mesh(p)
+    assert m.n_faces == len(F)
+    assert abs(m.area - Mesh(V, F).area) < 1e-6
+
+
+def test_polygons_are_fan_triangulated(tmp_path):
+    V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 1.5, 0]], float)
+    m = read_mesh(_off(tmp_path / "q.off", V, [[0, 1, 2, 3], [3, 2, 4]]))
+    assert m.n_faces == 3
+    assert abs(m.area - (1 + 0.25)) < 1e-12
+
+
+@pytest.mark.parametrize("content, message", [
+    ("", "empty"),
+    ("OFF\n4 2 0\n0 0 0\n1 0 0\n", "truncated"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n", "truncated"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n", "NaN"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n", "NaN"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "out of range"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", "out of range"),
+    ("OFF\nx y z\n", "header"),
+    ("OFF\n1 1 0\n0 0 0\n3 0 0 0\n", "at least 3 vertices"),
+    ("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", "no faces"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "malformed"),
+])
+def test_bad_off_files(tmp_path, content, message):
+    p = tmp_path / "bad.off"
+    p.write_text(content)
+    with pytest.raises(MeshError, match=message) as exc:
+        read_mesh(p)
+    assert "bad.off" in str(exc.value)
+
+
+def test_binary_garbage_and_missing_files(tmp_path):
+    rng = np.random.default_rng(0)
+    for ext in ("off", "obj", "ply", "stl"):
+        p = tmp_path / f"g.{ext}"
+        p.write_bytes(rng.integers(0, 256, 2000, dtype=np.uint8).tobytes())
+        with pytest.raises(MeshError):
+            read_mesh(p)
+    with pytest.raises(MeshError, match="no such file"):
+        read_mesh(tmp_path / "missing.off")
+    (tmp_path / "x.vtk").write_text("# vtk DataFile Version 2.0\n")
+    with pytest.raises(MeshError, match="unsupported"):
+        read_mesh(tmp_path / "x.vtk")
+    with pytest.raises(MeshError, match="folder"):
+        (tmp_path / "d.off").mkdir()
+        read_mesh(tmp_path / "d.off")
+
+
+def test_topology_report_finds_defects():
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5], [3, 0, 0], [4, 0, 0], [3, 1, 0], [0, 0, 1]], float)
+    F = np.array([[0, 1, 2], [0, 1, 2], [4, 5, 6], [0, 1, 7], [0, 0, 1]])
+    rep = Mesh(V, F).report
+    assert rep.n_unreferenced == 1  # vertex 3
+    assert rep.n_duplicate_faces == 1
+    assert rep.n_components == 2
+    assert rep.n_nonmanifold_edges == 1  # edge 0-1 in three faces
+    assert rep.n_degenerate_faces == 1
+    assert len(rep.warnings) == 5
+
+
+def test_clean_sphere_has_no_warnings():
+    assert Mesh(*icosphere(2)).report.warnings == []
+
+
+def test_mesh_arrays_are_read_only():
+    m = Mesh(*icosphere(1))
+    with pytest.raises(ValueError):
+        m.V[0, 0] = 1.0
+
+
+def test_array_validation_messages():
+    V, F = icosphere(1)
+    with pytest.raises(MeshError, match=r"\(n, 3\)"):
+        Mesh(V[:, :2], F)
+    with pytest.raises(MeshError, match=r"\(m, 3\)"):
+        Mesh(V, np.zeros((3, 4), int))
+    with pytest.raises(MeshError, match="integers"):
+        Mesh(V, F + 0.5)

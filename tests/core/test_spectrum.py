@@ -1,0 +1,75 @@
+import numpy as np
+import pytest
+
+from icskm_core import cache
+from icskm_core.mesh import Mesh
+from icskm_core.shapes import icosphere
+from icskm_core.spectrum import compute_spectrum, eigenpairs, laplacian, residuals
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return Mesh(*icosphere(4), name="sphere")  # 2562 vertices
+
+
+def test_laplacian_identities(sphere):
+    L, M = laplacian(sphere.V, sphere.F)
+    assert abs(L - L.T).max() < 1e-12
+    assert np.abs(L @ np.ones(sphere.n_vertices)).max() < 1e-9
+    assert abs(M.diagonal().sum() - sphere.area) < 1e-9 * sphere.area
+    x = np.random.default_rng(0).standard_normal(sphere.n_vertices)
+    assert x @ (L @ x) > 0  # PSD, non-trivial
+
+
+def test_sphere_spectrum_is_l_l_plus_1(sphere):
+    spec = compute_spectrum(sphere, 25, cache=False)
+    # unit area: radius^2 = 1 / (4 pi); unit-sphere eigenvalues l(l+1) with multiplicity 2l+1
+    lam = spec.evals / (4 * np.pi)
+    expected = np.concatenate([[l * (l + 1)] * (2 * l + 1) for l in range(5)])[:25]
+    np.testing.assert_allclose(lam, expected, atol=0.02 * expected.max())
+    assert spec.evals[0] == 0.0
+    G = spec.evecs.T @ (spec.mass[:, None] * spec.evecs)
+    np.testing.assert_allclose(G, np.eye(25), atol=1e-8)
+
+
+def test_sliced_equals_single_window(sphere):
+    L, M = laplacian(sphere.V / np.sqrt(sphere.area), sphere.F)
+    w1, U1 = eigenpairs(L, M, 90, window=None)
+    w2, U2 = eigenpairs(L, M, 90, window=25)
+    np.testing.assert_allclose(w2, w1, rtol=1e-8, atol=1e-8)
+    assert residuals(L, M, w2, U2).max() < 1e-8
+    # same subspaces: projection of one basis onto the other is orthogonal
+    Pm = U1.T @ (M @ U2)
+    np.testing.assert_allclose(np.abs(np.linalg.svd(Pm, compute_uv=False)), 1.0, atol=1e-6)
+
+
+def test_k_out_of_range(sphere):
+    L, M = laplacian(sphere.V, sphere.F)
+    with pytest.raises(ValueError, match="k must be"):
+        eigenpairs(L, M, sphere.n_vertices)
+
+
+def test_cache_roundtrip_and_corruption(sphere):
+    cache.clear()
+    a = compute_spectrum(sphere, 12)
+    assert not a.from_cache
+    b = compute_spectrum(sphere, 12)
+    assert b.from_cache
+    np.testing.assert_array_equal(a.evecs, b.evecs)
+    # corrupt the entry: it must be detected, deleted and recomputed
+    (entry,) = list(cache.cache_dir().glob("*.npz"))
+    data = bytearray(entry.read_bytes())
+    data[len(data) // 2 : len(data) // 2 + 64] = b"\0" * 64
+    entry.write_bytes(bytes(data))
+    c = compute_spectrum(sphere, 12)
+    assert not c.from_cache
+    np.testing.assert_allclose(c.evals, a.evals)
+    assert compute_spectrum(sphere, 12).from_cache
+
+
+def test_truncated_cache_entry_is_a_miss(sphere):
+    cache.clear()
+    compute_spectrum(sphere, 8)
+    (entry,) = list(cache.cache_dir().glob("*.npz"))
+    entry.write_bytes(entry.read_bytes()[:100])
+    assert not compute_spectrum(sphere, 8).from_cache

@@ -1,0 +1,125 @@
+import numpy as np
+import pytest
+
+from icskm_core.icskm import Options, iterate, kernel_weights, penalty, run, solve_C
+from icskm_core.kernels import Kernel, normalised_block, parse_kernel
+from icskm_core.mesh import Mesh
+from icskm_core.shapes import bend, icosphere
+from icskm_core.spectrum import compute_spectrum
+
+
+def _explicit_AB(P, Q, g_x, g_y):
+    """The paper's m^2-row constraint matrices, built literally."""
+    kX, kY = normalised_block(P, g_x), normalised_block(Q, g_y)
+    m = len(P)
+    A = np.concatenate([kX[s][:, None] * P[s][None, :] for s in range(m)])
+    B = np.concatenate([kY[s][:, None] * Q[s][None, :] for s in range(m)])
+    return A, B
+
+
+def test_normal_equation_reduction_matches_explicit_constraints():
+    rng = np.random.default_rng(3)
+    m, k = 12, 6
+    P, Q = rng.standard_normal((m, k)), rng.standard_normal((m, k))
+    evals = np.concatenate([[0.0], np.sort(rng.uniform(1, 20, k - 1))])
+    g = Kernel("gps").filter(evals)
+    A, B = _explicit_AB(P, Q, g, g)
+    w, u, dist = kernel_weights(P, Q, g, g)
+    np.testing.assert_allclose(Q.T @ (Q * w[:, None]), B.T @ B, rtol=1e-10)
+    np.testing.assert_allclose(Q.T @ (P * u[:, None]), B.T @ A, rtol=1e-10)
+    # and the regularised solution equals a direct least-squares solve per column
+    W2 = penalty(evals, evals, np.diag(B.T @ B))
+    C = solve_C(B.T @ B, B.T @ A, W2, 0.1)
+    for j in range(k):
+        Aj = np.concatenate([B, np.diag(np.sqrt(0.1 * W2[:, j]))])
+        bj = np.concatenate([A[:, j], np.zeros(k)])
+        np.testing.assert_allclose(C[:, j], np.linalg.lstsq(Aj, bj, rcond=None)[0], rtol=1e-6, atol=1e-9)
+
+
+def test_penalty_handles_constant_function():
+    evals = np.array([0.0, 2.0, 5.0])
+    W2 = penalty(evals, evals, np.ones(3))
+    assert np.all(np.isfinite(W2))
+    assert W2[0, 0] == 0 and W2[1, 1] == 0 and W2[0, 1] > 0 and W2[1, 0] > 0
+
+
+def test_kernels():
+    assert parse_kernel("gps") == Kernel("gps")
+    assert parse_kernel("heat:0.01") == Kernel("heat", 0.01)
+    for bad in ("heat", "heat:x", "heat:-1", "wave"):
+        with pytest.raises(ValueError):
+            parse_kernel(bad)
+    g = Kernel("gps").filter(np.array([0.0, 2.0]))
+    assert g[0] == 0 and g[1] == 0.5
+
+
+@pytest.fixture(scope="module")
+def sphere_pair():
+    V, F = icosphere(3)
+    X = Mesh(V, F, name="x")
+    Y = Mesh(bend(V * [2.0, 1.0, 1.0], 0.8), F, name="y")  # same vertex order
+    return X, Y, compute_spectrum(X, 40, cache=False), compute_spectrum(Y, 40, cache=False)
+
+
+def test_self_map_from_identity_stays_identity(sphere_pair):
+    X, _, sx, _ = sphere_pair
+    o = Options(k=30, iters=5, samples=300)
+    res = run(sx.evecs, sx.evecs, sx.evals, sx.evals, np.arange(X.n_vertices), o)
+    np.testing.assert_array_equal(res.p2p_xy, np.arange(X.n_vertices))
+    np.testing.assert_array_equal(res.p2p_yx, np.arange(X.n_vertices))
+
+
+def test_generator_yields_every_iteration_and_cancels(sphere_pair):
+    X, Y, sx, sy = sphere_pair
+    o = Options(k=20, iters=6, samples=200, k_start=5)
+    gen = iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, np.arange(X.n_vertices), o)
+    states = [next(gen) for _ in range(3)]
+    gen.close()  # cancelling is just stopping the iteration
+    assert [s.iteration for s in states] == [1, 2, 3]
+    assert [s.k for s in states] == [5, 8, 11]
+    assert states[0].C.shape == (5, 5) and not states[0].C.flags.writeable
+    assert states[-1].p2p_xy.shape == (X.n_vertices,)
+
+
+@pytest.fixture(scope="module")
+def blob():
+    V, F = icosphere(3)
+    r = 1 + 0.25 * np.sin(3 * V[:, 0] + 1) * np.cos(2 * V[:, 1]) + 0.15 * V[:, 2] ** 3  # no symmetry
+    X = Mesh(V * r[:, None], F, name="blob")
+    s = compute_spectrum(X, 40, cache=False)
+    return X, X, s, s
+
+
+@pytest.mark.parametrize("method", ["icskm", "icp"])
+def test_refinement_repairs_a_scrambled_self_map(blob, method):
+    X, Y, sx, sy = blob
+    rng = np.random.default_rng(0)
+    p0 = np.arange(X.n_vertices)
+    noisy = rng.random(X.n_vertices) < 0.3
+    p0[noisy] = rng.integers(0, Y.n_vertices, noisy.sum())
+    o = Options(k=30, iters=10, samples=400, method=method, k_start=8, beta=1.0, orientation_filter=True)
+    res = run(sx.evecs, sy.evecs, sx.evals, sy.evals, p0, o, F_x=X.F, V_y=Y.V, N_y=Y.vertex_normals)
+    err = np.linalg.norm(Y.V[res.p2p_xy] - Y.V[np.arange(X.n_vertices)], axis=1)
+    err0 = np.linalg.norm(Y.V[p0] - Y.V, axis=1)
+    assert err.mean() < 0.25 * err0.mean()
+
+
+def test_options_are_validated():
+    with pytest.raises(ValueError, match="method"):
+        Options(method="magic")
+    with pytest.raises(ValueError, match="beta"):
+        Options(beta=-1)
+    with pytest.raises(ValueError, match="k_start"):
+        Options(k=10, k_start=20)
+    with pytest.raises(ValueError, match="iters"):
+        Options(iters=0)
+
+
+def test_iterate_checks_its_inputs(sphere_pair):
+    X, Y, sx, sy = sphere_pair
+    with pytest.raises(ValueError, match="spectra hold only"):
+        next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, np.arange(X.n_vertices), Options(k=100)))
+    with pytest.raises(ValueError, match="p2p_init"):
+        next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, np.arange(5), Options(k=10)))
+    with pytest.raises(ValueError, match="orientation"):
+        next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, np.arange(X.n_vertices), Options(k=10, orientation_filter=True)))

@@ -233,8 +233,7 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def closeEvent(self, event):
         if self._worker is not None:
-            self._worker.quit()
-            self._worker.await_workers(msecs=5000) if hasattr(self._worker, "await_workers") else None
+            self._worker.quit()  # the generator stops at its next yield
         self.view_source.close()
         self.view_target.close()
         super().closeEvent(event)

@@ -1,6 +1,7 @@
 """The ``icskm`` command line.
 
-``icskm match``, ``icskm eval``, ``icskm cache``.  User errors print one
+``icskm match``, ``icskm eval``, ``icskm bench``, ``icskm symmetry``,
+``icskm cache``.  User errors print one
 line ``icskm: error: ...`` on stderr and exit with status 2; progress goes
 to stderr unless ``--quiet``.
 """
@@ -12,6 +13,7 @@ import json
 import logging
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -102,9 +104,9 @@ class _Progress:
     def __call__(self, ev):
         if not self.enabled:
             return
-        from .pipeline import Phase
+        from .icskm import IterationState
 
-        if isinstance(ev, Phase):
+        if not isinstance(ev, IterationState):  # a preparation phase (name, detail, seconds)
             self._line(f"{ev.name}: {ev.detail} ({ev.seconds:.1f}s)", final=True)
             return
         el = ev.elapsed
@@ -163,7 +165,7 @@ def _json_default(o):
 
 
 def _cmd_eval(a) -> int:
-    from .evaluate import THRESHOLDS, ProtocolSamples, geodesic_errors, summarise
+    from .evaluate import THRESHOLDS, ProtocolSamples, errors_allowing_symmetry, geodesic_errors, summarise
     from .io import read_map, read_pid
     from .mesh import read_mesh
 
@@ -187,17 +189,133 @@ def _cmd_eval(a) -> int:
             raise InputError("no ground truth: the meshes differ in vertex count; give --gt MAP or --landmarks PID_SRC PID_TGT")
         points = ProtocolSamples.for_mesh(X, a.samples).points
         truth = gt[points]
-    err = geodesic_errors(Y, p2p, truth, points, method=a.geodesic)
+    if a.allow_symmetry:
+        truth_flipped = _flipped_truth(a, Y, truth, pairs if a.landmarks else None)
+        err, flipped = errors_allowing_symmetry(Y, p2p, truth, truth_flipped, points, method=a.geodesic)
+    else:
+        err, flipped = geodesic_errors(Y, p2p, truth, points, method=a.geodesic), None
     summary = summarise(err, THRESHOLDS)
+    if flipped is not None:
+        summary["flipped"] = flipped
     summary["geodesic"] = a.geodesic
     if a.json:
         print(json.dumps(summary, indent=1))
     else:
         print(f"points evaluated: {summary['n']}  ({a.geodesic} geodesics, error / sqrt(target area))")
         print(f"mean error: {summary['mean']:.4f}")
+        if flipped is not None:
+            print(f"symmetry allowed: {'the mirrored truth scored better' if flipped else 'the truth as given scored better'}")
         for t in THRESHOLDS:
             print(f"within {t:<5g}: {summary[f'within_{t:g}']:5.1f} %")
     return 0
+
+
+def _cmd_bench(a) -> int:
+    from . import bench as B
+
+    ds = B.Dataset.open(a.data_dir)
+    pairs = ds.pairs(a.pairs)
+    B.parse_init(a.init)
+    if a.method not in B.METHODS:
+        raise InputError(f"--method must be one of {', '.join(B.METHODS)}")
+    overrides = {}
+    for name in ("k", "iters", "samples", "beta"):
+        v = getattr(a, name)
+        if v is not None:
+            overrides[name] = v
+    if a.k is not None and a.preset == "default":
+        overrides["k_start"] = min(10, a.k)
+    jobs = [B.PairJob(str(ds.root.resolve()), s, t, method=a.method, init=a.init, preset=a.preset, options=overrides,
+                      seed=a.seed, geodesic=a.geodesic, cache=not a.no_cache) for s, t in pairs]
+    results = []
+    t0 = time.perf_counter()
+    for r in B.run_bench(jobs, a.output, n_jobs=a.jobs, dask_address=a.dask):
+        results.append(r)
+        if not a.quiet:
+            s = r["summary"]
+            n, el = len(results), time.perf_counter() - t0
+            sys.stderr.write(f"[{n}/{len(jobs)}] {r['key']}: {s['within_0.025']:.1f} / {s['within_0.05']:.1f} / "
+                             f"{s['within_0.1']:.1f} % within 0.025/0.05/0.1 ({r['timings']['total']:.0f}s; elapsed {el:.0f}s)\n")
+    published = None
+    pub_dir = Path(a.published) if a.published else ds.root.parent / "published" / "blended" / ds.root.name
+    if pub_dir.is_dir():
+        published = B.published_errors(pub_dir, pairs) or None
+    label = a.label or f"{a.method} ({a.init}, preset {a.preset})"
+    summary = B.write_outputs(results, a.output, label=label, published=published, plot=not a.no_plot)
+    p = summary["pooled"]
+    print(f"{label}: {summary['pairs']} pairs, {summary['points']} points, mean error {p['mean']:.4f}")
+    print("  % within " + "  ".join(f"{t:g}: {p[f'within_{t:g}']:.1f}" for t in THRESHOLDS_CLI))
+    if summary["published_blended"]:
+        q = summary["published_blended"]
+        print(f"  Blended (published, same {q['pairs']} pairs): " + "  ".join(f"{t:g}: {q[f'within_{t:g}']:.1f}" for t in THRESHOLDS_CLI))
+    print(f"wrote {a.output}/per_pair.csv, curve.csv, summary.json" + ("" if a.no_plot else ", curve.png"))
+    return 0
+
+
+THRESHOLDS_CLI = (0.025, 0.05, 0.1, 0.15, 0.25)
+
+
+def _cmd_symmetry(a) -> int:
+    from dataclasses import replace
+
+    from .io import atomic_write_text, write_map
+    from .mesh import read_mesh
+    from .symmetry import SYMMETRY_OPTIONS, SymmetryResult, symmetry_iter
+
+    opts = SYMMETRY_OPTIONS
+    changes = {n: getattr(a, n) for n in ("k", "iters", "samples", "beta", "seed") if getattr(a, n) is not None}
+    if "k" in changes:
+        changes["k_start"] = min(opts.k_start, changes["k"])
+    try:
+        opts = replace(opts, **changes)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+    X = read_mesh(a.mesh)
+    X.check_usable()
+    progress = _Progress(not a.quiet)
+    result = None
+    for ev in symmetry_iter(X, opts, cache=not a.no_cache):
+        if isinstance(ev, SymmetryResult):
+            result = ev
+        else:
+            progress(ev)
+    write_map(a.output, result.p2p)
+    if a.axis_out:
+        lines = ["# d(x, phi(x)) / sqrt(area) per vertex (twice the geodesic distance to the symmetry axis)"]
+        lines += [f"{d:.6f}" for d in result.distance]
+        atomic_write_text(a.axis_out, "\n".join(lines) + "\n")
+    if a.report:
+        rep = {"mesh": a.mesh, "n_vertices": X.n_vertices, "orientation": result.orientation,
+               "axis_vertices": result.axis.tolist(), "sample_points": result.sample_points.tolist(),
+               "sample_distance": result.sample_distance.tolist(), **result.info}
+        atomic_write_text(a.report, json.dumps(rep, indent=1, default=_json_default) + "\n")
+    if not a.quiet:
+        sys.stderr.write(f"wrote {a.output}: orientation {result.orientation:+.2f} (-1 = reversing), "
+                         f"{len(result.axis)} axis vertices, {result.info['timings']['total']:.1f}s\n")
+    return 0
+
+
+def _flipped_truth(a, Y, truth, pid_pairs):
+    """Mirror image of the truth: a ``.sym.info`` file (with .pid landmarks)
+    or a self-map of the target (e.g. from ``icskm symmetry``)."""
+    from .io import read_map
+
+    path = a.allow_symmetry
+    if str(path).endswith(".sym.info"):
+        from .bench import landmark_flip, read_sym_info
+
+        if pid_pairs is None:
+            raise InputError("a .sym.info file names landmarks: use it with --landmarks PID_SRC PID_TGT "
+                             "(for dense ground truth give a self-map of the target, e.g. from 'icskm symmetry')", path)
+        try:
+            sym_pairs, _ = read_sym_info(path)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"cannot read the symmetry file ({exc})", path) from None
+        if len(sym_pairs) and sym_pairs.max() >= len(truth):
+            raise InputError(f"names landmark {sym_pairs.max()} but the .pid files list {len(truth)}", path)
+        return truth[landmark_flip(len(truth), sym_pairs)]
+    sym = read_map(path, Y.n_vertices, Y.n_vertices)
+    return sym[truth]
 
 
 def _cmd_cache(a) -> int:
@@ -237,10 +355,48 @@ def build_parser() -> argparse.ArgumentParser:
     g = e.add_mutually_exclusive_group()
     g.add_argument("--gt", metavar="MAP", help="ground-truth map (default: identity when vertex counts agree)")
     g.add_argument("--landmarks", nargs=2, metavar=("PID_SRC", "PID_TGT"), help="sparse ground truth from .pid files")
+    e.add_argument("--allow-symmetry", metavar="SYM", help="also accept the mirrored truth (chosen once): a .sym.info file "
+                   "(with --landmarks) or a self-map of the target")
     e.add_argument("--samples", type=_positive_int, default=1024, help="evenly spread source samples (default 1024)")
     e.add_argument("--geodesic", choices=["heat", "exact"], default="heat", help="distance method (default heat)")
     e.add_argument("--json", action="store_true", help="print the summary as JSON")
     e.set_defaults(func=_cmd_eval)
+
+    y = sub.add_parser("symmetry", help="intrinsic reflective symmetry: an orientation-reversing self-map")
+    y.add_argument("mesh", metavar="MESH")
+    y.add_argument("-o", "--output", required=True, metavar="MAP", help="self-map file (as for match)")
+    y.add_argument("--axis-out", metavar="FILE", help="per-vertex distance d(x, phi(x)) / sqrt(area); ~0 on the axis")
+    y.add_argument("--report", metavar="JSON", help="candidates, timings, axis vertices, sample distances")
+    y.add_argument("--k", type=_positive_int, help="eigenfunctions (default 100)")
+    y.add_argument("--iters", type=_positive_int, help="refinement iterations (default 30)")
+    y.add_argument("--samples", type=_positive_int)
+    y.add_argument("--beta", type=_nonneg_float)
+    y.add_argument("--seed", type=int)
+    y.add_argument("--no-cache", action="store_true")
+    y.add_argument("-q", "--quiet", action="store_true")
+    y.set_defaults(func=_cmd_symmetry)
+
+    b = sub.add_parser("bench", help="the Princeton protocol over a dataset folder")
+    b.add_argument("data_dir", metavar="DATA_DIR", help="folder with meshes/, landmarks/, pairs.txt")
+    b.add_argument("-o", "--output", required=True, metavar="OUT_DIR", help="results folder (re-runs skip pairs done)")
+    b.add_argument("--pairs", metavar="FILE", help="pairs file (default DATA_DIR/pairs.txt)")
+    b.add_argument("--init", default="auto", help="auto, landmarks:K (K random ground-truth pairs) or pid-half (default auto)")
+    b.add_argument("--method", default="icskm", help="icskm, icp or pyfm-zoomout (default icskm)")
+    b.add_argument("--preset", default="default", choices=["default", "paper"], help="parameter preset for icskm/icp (default 'default')")
+    b.add_argument("--k", type=_positive_int)
+    b.add_argument("--iters", type=_positive_int)
+    b.add_argument("--samples", type=_positive_int)
+    b.add_argument("--beta", type=_nonneg_float)
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--geodesic", choices=["heat", "exact"], default="heat")
+    b.add_argument("--jobs", type=_positive_int, default=1, help="parallel local processes")
+    b.add_argument("--dask", metavar="ADDRESS", help="submit pairs to this dask.distributed scheduler")
+    b.add_argument("--published", metavar="DIR", help="published BenchResult files (default DATA_DIR/../published/blended/NAME)")
+    b.add_argument("--label", help="name of our curve in the plot")
+    b.add_argument("--no-plot", action="store_true")
+    b.add_argument("--no-cache", action="store_true")
+    b.add_argument("-q", "--quiet", action="store_true")
+    b.set_defaults(func=_cmd_bench)
 
     c = sub.add_parser("cache", help="show or clear the eigenpair cache")
     c.add_argument("action", choices=["info", "clear"], nargs="?", default="info")

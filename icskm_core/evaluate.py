@@ -12,7 +12,7 @@ import numpy as np
 
 from .geodesic import DistanceSolver, farthest_point_sampling
 
-__all__ = ["THRESHOLDS", "geodesic_errors", "summarise", "cumulative_curve", "ProtocolSamples"]
+__all__ = ["THRESHOLDS", "geodesic_errors", "errors_allowing_symmetry", "summarise", "cumulative_curve", "ProtocolSamples"]
 
 #: thresholds reported by the CLI and the benchmark
 THRESHOLDS = (0.025, 0.05, 0.1, 0.15, 0.25)
@@ -41,6 +41,23 @@ def geodesic_errors(target, p2p: np.ndarray, truth: np.ndarray, points: np.ndarr
     solver = solver or DistanceSolver(target.V, target.F, method)
     d = solver.between(np.asarray(truth), np.asarray(p2p)[np.asarray(points)])
     return d / np.sqrt(target.area)
+
+
+def errors_allowing_symmetry(target, p2p, truth, truth_flipped, points, *, solver: DistanceSolver | None = None,
+                             method: str = "heat") -> tuple[np.ndarray, bool]:
+    """Errors against the truth or its mirror image, whichever is lower on
+    average (chosen once for the whole map, as in the paper's SCAPE figure).
+
+    Returns
+    -------
+    errors : (p,) ndarray
+    flipped : bool
+        True when the mirrored truth was used.
+    """
+    solver = solver or DistanceSolver(target.V, target.F, method)
+    e = geodesic_errors(target, p2p, truth, points, solver=solver)
+    ef = geodesic_errors(target, p2p, truth_flipped, points, solver=solver)
+    return (ef, True) if ef.mean() < e.mean() else (e, False)
 
 
 def summarise(errors: np.ndarray, thresholds=THRESHOLDS) -> dict:

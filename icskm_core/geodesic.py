@@ -42,6 +42,16 @@ class DistanceSolver:
         e = np.array([], dtype=np.int64)
         return np.asarray(igl.exact_geodesic(self.V, self.F, np.array([int(i)]), e, np.arange(len(self.V)), e))
 
+    def from_vertices(self, sources) -> np.ndarray:
+        """Distance to the nearest of several source vertices, (n,)."""
+        sources = np.unique(np.asarray(sources, np.int64))
+        if self._heat is not None:
+            return np.asarray(self._heat.compute_distance_multisource(sources.tolist()))
+        import igl
+
+        e = np.array([], dtype=np.int64)
+        return np.asarray(igl.exact_geodesic(self.V, self.F, sources, e, np.arange(len(self.V)), e))
+
     def between(self, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """``d(sources[i], targets[i])`` for each i, (p,)."""
         sources = np.asarray(sources, np.int64)

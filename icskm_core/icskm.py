@@ -131,12 +131,17 @@ def kernel_weights(P: np.ndarray, Q: np.ndarray, g_x: np.ndarray, g_y: np.ndarra
     distortion : float
         Mean squared normalised-kernel discrepancy (the paper's Eq. 2 on the sample).
     """
-    kX = normalised_block(P, g_x)  # (m, m)
-    kY = normalised_block(Q, g_y)  # (m, m)
-    w = np.einsum("ij,ij->i", kY, kY)
-    u = np.einsum("ij,ij->i", kY, kX)
-    kX -= kY
-    distortion = float(np.einsum("ij,ij->", kX, kX)) / kX.size
+    # low-rank form, O(m k^2): with P' = P diag(g_x), K_X = P' P^T and
+    # kX(s, .) = K_X(s, .) / |K_X(s, s)|, so sum_s' kY kX = Q'_s (Q^T P) P'_s / (dY_s dX_s)
+    Pg, Qg = P * g_x, Q * g_y
+    d_x = np.abs(np.einsum("ij,ij->i", Pg, P))
+    d_y = np.abs(np.einsum("ij,ij->i", Qg, Q))
+    d_x[d_x == 0] = 1.0
+    d_y[d_y == 0] = 1.0
+    w = np.einsum("ij,ij->i", Qg @ (Q.T @ Q), Qg) / d_y**2
+    u = np.einsum("ij,ij->i", Qg @ (Q.T @ P), Pg) / (d_y * d_x)
+    s_x = np.einsum("ij,ij->i", Pg @ (P.T @ P), Pg) / d_x**2
+    distortion = max(0.0, float(np.sum(s_x + w - 2.0 * u)) / len(P) ** 2)  # rounding can dip below 0
     return w, u, distortion
 
 
@@ -294,9 +299,10 @@ def iterate(
     Phi_y: np.ndarray,
     evals_x: np.ndarray,
     evals_y: np.ndarray,
-    p2p_init: np.ndarray,
+    p2p_init: np.ndarray | None,
     options: Options = Options(),
     *,
+    C_init: np.ndarray | None = None,
     landmarks: np.ndarray | None = None,
     F_x: np.ndarray | None = None,
     V_y: np.ndarray | None = None,
@@ -310,9 +316,12 @@ def iterate(
     Phi_y : (n_y, K) ndarray
         Eigenfunctions, ``K >= options.k``.
     evals_x, evals_y : (K,) ndarray
-    p2p_init : (n_x,) int ndarray
+    p2p_init : (n_x,) int ndarray or None
         Initial map X -> Y.
     options : Options
+    C_init : (k0, k0) ndarray, optional
+        Start from a functional map instead (``p2p_init=None``): only the
+        first sample's images are computed from it, not a dense map.
     landmarks : (p, 2) int ndarray, optional
         Trusted pairs (source vertex, target vertex).
     F_x : (m, 3) int ndarray, optional
@@ -329,9 +338,14 @@ def iterate(
     kmax = min(o.k, Phi_x.shape[1], Phi_y.shape[1])
     if kmax < o.k:
         raise ValueError(f"options.k={o.k} but the spectra hold only {kmax} eigenfunctions")
-    p2p_init = np.asarray(p2p_init, np.int64)
-    if p2p_init.shape != (n_x,):
-        raise ValueError(f"p2p_init must be ({n_x},), got {p2p_init.shape}")
+    if (p2p_init is None) == (C_init is None):
+        raise ValueError("give exactly one of p2p_init and C_init")
+    if p2p_init is not None:
+        p2p_init = np.asarray(p2p_init, np.int64)
+        if p2p_init.shape != (n_x,):
+            raise ValueError(f"p2p_init must be ({n_x},), got {p2p_init.shape}")
+    if o.bidirectional and p2p_init is None:
+        raise ValueError("bidirectional sampling needs p2p_init")
     if o.orientation_filter and (F_x is None or V_y is None or N_y is None):
         raise ValueError("the orientation filter needs F_x, V_y and N_y")
     lm = np.zeros((0, 2), np.int64) if landmarks is None else np.asarray(landmarks, np.int64).reshape(-1, 2)
@@ -354,6 +368,11 @@ def iterate(
         return S
 
     S = draw()
+    if p2p_init is None:
+        # a sparse stand-in for the dense initial map: images of the first sample only
+        need = S if not o.orientation_filter else np.unique(np.concatenate([S, F_x[face_of[S]].ravel()]))
+        p2p_init = np.zeros(n_x, np.int64)
+        p2p_init[need] = map_from_C(np.asarray(C_init), Phi_x, Phi_y, rows=need)
     Y_S = p2p_init[S].copy()
     T = X_T = None
     if o.bidirectional:

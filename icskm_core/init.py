@@ -86,41 +86,101 @@ def sign_candidates(spec_x, spec_y, k0: int = 6, *, ambiguity: float = 0.6, max_
     return out
 
 
-def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0):
+def _tangent_frames(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit tangent vectors per normal, (n, 3) each."""
+    a = np.where(np.abs(N[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
+    e1 = np.cross(N, a)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    return e1, np.cross(N, e1)
+
+
+class OrientationProbe:
+    """How well a map preserves orientation, robust to a noisy map.
+
+    At ``n_centres`` evenly spread source vertices the map's Jacobian is
+    fitted by least squares over the vertices within ``radius`` (in units of
+    sqrt(area)), between tangent planes of source and target; the score is
+    the mean sign of its determinant: +1 for an orientation-preserving map,
+    -1 for its mirror image.  Triangle-by-triangle tests are dominated by
+    the noise of a coarse map; a neighbourhood fit is not.
+
+    Only the vertices in :attr:`rows` need their images.
+    """
+
+    def __init__(self, mesh_x, *, n_centres: int = 200, radius: float = 0.04, per_centre: int = 24, seed: int = 0):
+        from scipy.spatial import cKDTree
+
+        from .geodesic import farthest_point_sampling
+
+        rng = np.random.default_rng(seed)
+        Vx = np.asarray(mesh_x.V) / np.sqrt(mesh_x.area)
+        centres = farthest_point_sampling(Vx, n_centres)
+        tree = cKDTree(Vx)
+        nbrs = []
+        for c, nb in zip(centres, tree.query_ball_point(Vx[centres], radius)):
+            nb = np.asarray([j for j in nb if j != c], np.int64)
+            if len(nb) > per_centre:
+                nb = rng.choice(nb, per_centre, replace=False)
+            nbrs.append(nb)
+        keep = [i for i, nb in enumerate(nbrs) if len(nb) >= 4]
+        self.centres = centres[keep]
+        self.nbrs = [nbrs[i] for i in keep]
+        self.rows = np.unique(np.concatenate([self.centres] + self.nbrs))
+        e1, e2 = _tangent_frames(np.asarray(mesh_x.vertex_normals)[self.centres])
+        self._A = [np.stack([(Vx[nb] - Vx[c]) @ a, (Vx[nb] - Vx[c]) @ b], 1) for c, nb, a, b in zip(self.centres, self.nbrs, e1, e2)]
+
+    def score(self, mesh_y, image: np.ndarray) -> float:
+        """Mean sign of the Jacobian determinant; ``image[i]`` is the target vertex of ``rows[i]``."""
+        lookup = dict(zip(self.rows.tolist(), np.asarray(image).tolist()))
+        Vy = np.asarray(mesh_y.V) / np.sqrt(mesh_y.area)
+        yc = np.array([lookup[c] for c in self.centres.tolist()])
+        f1, f2 = _tangent_frames(np.asarray(mesh_y.vertex_normals)[yc])
+        signs = []
+        for A, nb, y, a, b in zip(self._A, self.nbrs, yc, f1, f2):
+            d = Vy[[lookup[j] for j in nb.tolist()]] - Vy[y]
+            B = np.stack([d @ a, d @ b], 1)
+            J = np.linalg.lstsq(A, B, rcond=None)[0]
+            signs.append(np.sign(np.linalg.det(J)))
+        return float(np.mean(signs)) if signs else 0.0
+
+
+def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
+              distortion_slack: float = 1.5):
     """Initial map with no landmarks.
 
     Each candidate sign pattern (:func:`sign_candidates`) gives a diagonal C
     on ``k0 + 1`` functions; a short coarse-to-fine ICP (to ``k_probe``)
-    refines it; the candidate whose map preserves orientation best, then
-    with the lowest kernel distortion, wins.  Orientation is what separates
-    the true map from its mirror image on intrinsically symmetric shapes.
+    refines it.  Among the candidates whose kernel distortion is within
+    ``distortion_slack`` times the lowest (the true map and its intrinsic
+    mirror images are all there), the one that preserves orientation best
+    (:class:`OrientationProbe`) wins: orientation is what separates a map
+    from its mirror image on intrinsically symmetric shapes.
 
     Returns
     -------
     p2p : (n_x,) int64 ndarray
     info : dict
-        Per-candidate scores.
+        Per-candidate scores and the chosen signs.
     """
-    from .icskm import Options, iterate, map_from_C, orientation_ok
+    from .icskm import Options, iterate, map_from_C
 
     cands = sign_candidates(spec_x, spec_y, k0)
-    rng = np.random.default_rng(seed)
-    faces = mesh_x.F[rng.choice(mesh_x.n_faces, size=min(3000, mesh_x.n_faces), replace=False)]
+    probe = OrientationProbe(mesh_x, seed=seed)
+    opts = Options(k=min(k_probe, spec_x.k, spec_y.k), iters=probe_iters, samples=1000, k_start=min(k0 + 1, k_probe),
+                   beta=0.1, method="icp", seed=seed)
     results = []
     for d in cands:
-        C0 = np.diag(d)
-        p2p = map_from_C(C0, spec_x.evecs, spec_y.evecs)
-        opts = Options(k=k_probe, iters=probe_iters, samples=1000, k_start=k0 + 1, beta=0.1, method="icp", seed=seed)
         last = None
-        for last in iterate(spec_x.evecs, spec_y.evecs, spec_x.evals, spec_y.evals, p2p, opts):
+        for last in iterate(spec_x.evecs, spec_y.evecs, spec_x.evals, spec_y.evals, None, opts, C_init=np.diag(d)):
             pass
-        p2p = last.p2p_xy
-        orient = float(orientation_ok(mesh_y.V, mesh_y.vertex_normals, p2p[faces]).mean())
-        results.append({"signs": d, "orientation": orient, "distortion": last.distortion, "p2p": p2p})
-    best_orient = max(r["orientation"] for r in results)
-    pool = [r for r in results if r["orientation"] >= best_orient - 0.05]
-    best = min(pool, key=lambda r: r["distortion"])
+        image = map_from_C(last.C, spec_x.evecs, spec_y.evecs, rows=probe.rows)
+        results.append({"signs": d, "orientation": probe.score(mesh_y, image), "distortion": last.distortion, "C": last.C})
+    d_min = min(r["distortion"] for r in results)
+    pool = [r for r in results if r["distortion"] <= distortion_slack * d_min + 1e-12]
+    best = max(pool, key=lambda r: (r["orientation"], -r["distortion"]))
+    p2p = map_from_C(best["C"], spec_x.evecs, spec_y.evecs)
     info = {"candidates": [{"signs": r["signs"].tolist(), "orientation": r["orientation"], "distortion": r["distortion"]} for r in results],
             "chosen": best["signs"].tolist()}
-    log.info("automatic init: %d candidates, chosen orientation %.2f distortion %.3g", len(results), best["orientation"], best["distortion"])
-    return best["p2p"], info
+    log.info("automatic init: %d candidates, %d within the distortion slack; chosen orientation %.2f distortion %.3g",
+             len(results), len(pool), best["orientation"], best["distortion"])
+    return p2p, info

@@ -16,7 +16,7 @@ _BLOCK_BYTES = 64 * 2**20  # working block of the distance matrix
 
 
 def _prep(A):
-    A = np.ascontiguousarray(A, dtype=np.float32)
+    A = np.array(A, dtype=np.float32, order="C")  # a private copy: callers' arrays stay untouched
     return A, np.einsum("ij,ij->i", A, A)
 
 
@@ -37,9 +37,9 @@ def nearest(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
     out = np.empty(Q.shape[0], np.int64)
     rows = max(1, _BLOCK_BYTES // (4 * max(1, P.shape[0])))
     PT = np.ascontiguousarray(P.T)
+    Q *= -2.0  # fold the factor into the (smaller) query block: one pass less over D
     for a in range(0, Q.shape[0], rows):
-        D = Q[a : a + rows] @ PT  # (rows, p)
-        D *= -2.0
+        D = Q[a : a + rows] @ PT  # (rows, p) = -2 q.d
         D += pp[None, :]
         out[a : a + rows] = np.argmin(D, axis=1)
     return out

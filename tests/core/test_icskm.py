@@ -27,6 +27,8 @@ def test_normal_equation_reduction_matches_explicit_constraints():
     w, u, dist = kernel_weights(P, Q, g, g)
     np.testing.assert_allclose(Q.T @ (Q * w[:, None]), B.T @ B, rtol=1e-10)
     np.testing.assert_allclose(Q.T @ (P * u[:, None]), B.T @ A, rtol=1e-10)
+    kX, kY = normalised_block(P, g), normalised_block(Q, g)
+    assert dist == pytest.approx(np.mean((kX - kY) ** 2), rel=1e-9)
     # and the regularised solution equals a direct least-squares solve per column
     W2 = penalty(evals, evals, np.diag(B.T @ B))
     C = solve_C(B.T @ B, B.T @ A, W2, 0.1)

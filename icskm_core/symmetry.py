@@ -1,0 +1,190 @@
+"""Intrinsic reflective symmetry: an orientation-reversing self-map.
+
+A left/right intrinsic symmetry is a map X -> X that preserves the kernel
+and reverses orientation.  In the eigenbasis it is nearly diagonal with
++-1 entries: symmetric eigenfunctions keep their sign, antisymmetric ones
+flip, and an antisymmetric function's value distribution is its own mirror
+image, which is how the candidates are found.  Each candidate sign pattern
+(never the identity) gets a short ICP probe; the orientation-reversing
+probe with the lowest kernel distortion is refined by ICSKM on (X, X).
+
+The distance ``d(x, phi(x))`` is ~0 on the symmetry axis.  It is computed
+with the heat method at evenly spread samples, and densely as twice the
+geodesic distance to the axis (the midpoint of the geodesic from x to its
+mirror image lies on the axis), which costs one multi-source solve.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import time
+from dataclasses import dataclass, replace
+from typing import Iterator, Union
+
+import numpy as np
+
+from .icskm import IterationState, Options, iterate, map_from_C
+from .init import OrientationProbe, _quantile_distance
+from .spectrum import Spectrum, compute_spectrum
+
+log = logging.getLogger(__name__)
+
+__all__ = ["SymmetryResult", "symmetry_iter", "symmetry_map", "antisymmetric_candidates", "SYMMETRY_OPTIONS"]
+
+#: ICSKM settings of the refinement (a self-map needs fewer functions and iterations than a pair)
+SYMMETRY_OPTIONS = Options(k=100, iters=30, samples=2000, beta=1.0, k_start=10)
+
+
+def antisymmetric_candidates(spec: Spectrum, k0: int = 8, *, tol: float = 0.15, max_free: int = 4) -> list[np.ndarray]:
+    """Diagonal sign patterns (k0 + 1,) for a self-map, the identity excluded.
+
+    Eigenfunction i may flip when the quantile function of ``-phi_i`` is
+    within ``tol`` (relative to its spread) of that of ``phi_i``.
+    """
+    q = np.linspace(0.01, 0.99, 99)
+    scores = []
+    for i in range(1, k0 + 1):
+        f = spec.evecs[:, i]
+        spread = float(np.ptp(f)) or 1.0
+        scores.append(_quantile_distance(f, spec.mass, -f, spec.mass, q) / spread)
+    free = [i + 1 for i in np.argsort(scores)[:max_free] if scores[i] < tol]
+    if not free:  # nothing looks antisymmetric: try the most likely few anyway
+        free = [int(i) + 1 for i in np.argsort(scores)[:3]]
+    out = []
+    for signs in itertools.product((1.0, -1.0), repeat=len(free)):
+        if all(s > 0 for s in signs):
+            continue  # the identity is never an answer
+        d = np.ones(k0 + 1)
+        d[free] = signs
+        out.append(d)
+    log.debug("symmetry: antisymmetry scores %s, free %s, %d candidates", np.round(scores, 3), free, len(out))
+    return out
+
+
+@dataclass(frozen=True)
+class SymmetryResult:
+    """Outcome of :func:`symmetry_map`.
+
+    Attributes
+    ----------
+    p2p : (n,) int64 ndarray
+        The self-map ``phi``.
+    distance : (n,) float64 ndarray
+        ``d(x, phi(x)) / sqrt(area)`` per vertex (twice the geodesic
+        distance to the axis).
+    axis : (a,) int64 ndarray
+        Vertices on the symmetry axis.
+    sample_points, sample_distance : (s,) ndarrays
+        Heat-method ``d(x, phi(x)) / sqrt(area)`` at evenly spread samples.
+    C : (k, k) ndarray
+    orientation : float
+        Orientation score of the map (-1: reversing everywhere).
+    info : dict
+        Candidates, timings.
+    """
+
+    p2p: np.ndarray
+    distance: np.ndarray
+    axis: np.ndarray
+    sample_points: np.ndarray
+    sample_distance: np.ndarray
+    C: np.ndarray
+    orientation: float
+    info: dict
+
+
+@dataclass(frozen=True)
+class SymmetryPhase:
+    """A step of :func:`symmetry_iter` other than an iteration."""
+
+    name: str
+    detail: str
+    seconds: float
+
+
+Event = Union[SymmetryPhase, IterationState, SymmetryResult]
+
+
+def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectrum | None = None, cache: bool = True,
+                  k0: int = 8, n_samples: int = 256, axis_tol: float = 0.02, seed: int = 0) -> Iterator[Event]:
+    """Compute the self-map step by step; the last event is a :class:`SymmetryResult`.
+
+    Yields :class:`SymmetryPhase` (spectrum, candidates), one
+    :class:`~icskm_core.icskm.IterationState` per refinement iteration, and
+    finally the :class:`SymmetryResult`.
+    """
+    from .geodesic import DistanceSolver, farthest_point_sampling
+
+    t0 = time.perf_counter()
+    timings = {}
+    if spectrum is None:
+        spectrum = compute_spectrum(mesh, options.k, cache=cache)
+        timings["spectrum"] = time.perf_counter() - t0
+        yield SymmetryPhase("spectrum", f"{mesh.n_vertices} vertices{', cached' if spectrum.from_cache else ''}", timings["spectrum"])
+    k = min(options.k, spectrum.k)
+    if k < options.k:
+        options = replace(options, k=k, k_start=None if options.k_start is None else min(options.k_start, k))
+    Phi, lam = spectrum.evecs, spectrum.evals
+
+    t = time.perf_counter()
+    k0 = min(k0, k - 1)
+    probe = OrientationProbe(mesh, seed=seed)
+    probe_opts = Options(k=min(30, k), iters=10, samples=1000, k_start=min(k0 + 1, 30), beta=0.1, method="icp", seed=seed)
+    cands = []
+    for d in antisymmetric_candidates(spectrum, k0):
+        last = None
+        for last in iterate(Phi, Phi, lam, lam, None, probe_opts, C_init=np.diag(d)):
+            pass
+        image = map_from_C(last.C, Phi, Phi, rows=probe.rows)
+        moved = float(np.mean(image != probe.rows))
+        cands.append({"signs": d, "orientation": probe.score(mesh, image), "distortion": last.distortion, "moved": moved, "C": last.C})
+    # orientation-reversing and not (nearly) the identity
+    ok = [c for c in cands if c["orientation"] < -0.2 and c["moved"] > 0.5] or [c for c in cands if c["moved"] > 0.5] or cands
+    best = min(ok, key=lambda c: c["distortion"])
+    timings["candidates"] = time.perf_counter() - t
+    yield SymmetryPhase("candidates", f"{len(cands)} sign patterns, chosen {best['signs'].astype(int).tolist()}", timings["candidates"])
+
+    t = time.perf_counter()
+    state = None
+    for state in iterate(Phi, Phi, lam, lam, None, options, C_init=best["C"]):
+        yield state
+    timings["refine"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    C = np.array(state.C)
+    p2p = map_from_C(C, Phi, Phi)
+    orient = probe.score(mesh, p2p[probe.rows])
+    scale = np.sqrt(mesh.area)
+    solver = DistanceSolver(mesh.V, mesh.F)
+    pts = farthest_point_sampling(mesh.V, n_samples)
+    sample_d = solver.between(pts, p2p[pts]) / scale
+    # the axis: vertices whose image is (nearly) themselves
+    gap = np.linalg.norm(mesh.V - mesh.V[p2p], axis=1) / scale
+    axis = np.flatnonzero(gap <= axis_tol)
+    if len(axis) == 0:
+        axis = np.argsort(gap)[: max(1, mesh.n_vertices // 200)]
+    distance = 2.0 * np.maximum(solver.from_vertices(axis), 0.0) / scale
+    distance[axis] = 0.0  # sources: the heat method smooths them slightly off zero
+    sample_d = np.maximum(sample_d, 0.0)
+    timings["distance"] = time.perf_counter() - t
+    timings["total"] = time.perf_counter() - t0
+    info = {
+        "candidates": [{k_: (v.tolist() if isinstance(v, np.ndarray) else v) for k_, v in c.items() if k_ != "C"} for c in cands],
+        "chosen": best["signs"].tolist(),
+        "timings": timings,
+        "parameters": options.as_dict(),
+    }
+    log.info("symmetry: %d candidates, orientation %.2f, %d axis vertices, %.1fs", len(cands), orient, len(axis), timings["total"])
+    yield SymmetryResult(p2p, distance, axis, pts, sample_d, C, orient, info)
+
+
+def symmetry_map(mesh, options: Options = SYMMETRY_OPTIONS, **kwargs) -> SymmetryResult:
+    """Orientation-reversing self-map of ``mesh`` and its symmetry axis.
+
+    Takes the arguments of :func:`symmetry_iter` and returns its final result.
+    """
+    ev = None
+    for ev in symmetry_iter(mesh, options, **kwargs):
+        pass
+    return ev

@@ -1,235 +1,741 @@
-"""Main window: two linked views (source | target), a run panel, the worker.
+"""Main window: two linked views (source | target), landmark, run and view panels.
 
-VTK is touched only here, on the GUI thread: per iteration the worker sends
-numpy arrays, and the colours of the meshes already shown are overwritten
-in place, then rendered once (no actor is re-added).
+VTK is touched only here, on the GUI thread.  Per iteration the worker
+sends numpy arrays; the colours of the meshes already shown are overwritten
+in place and each view renders once (no actor is re-added).
 """
 
 from __future__ import annotations
 
+import io
 import logging
 import time
+from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pyvista as pv
 from pyvistaqt import QtInteractor
-from qtpy import QtCore, QtWidgets
+from qtpy import QtCore, QtGui, QtWidgets
+from scipy.spatial import cKDTree
 from superqt.utils import thread_worker
 
-from icskm_core import InputError, match_iter
-from icskm_core.icskm import IterationState
+from icskm_core import PRESETS, InputError, match_iter
+from icskm_core.icskm import IterationState, Options
+from icskm_core.kernels import parse_kernel
 
 from .model import Session
 
 log = logging.getLogger(__name__)
 
+#: fixed range of the error colour map (error / sqrt(area))
+ERROR_RANGE = (0.0, 0.1)
+#: above this many vertices the studio asks before starting a run
+LARGE_MESH = 100_000
+
 
 def position_colours(V: np.ndarray) -> np.ndarray:
-    """Per-vertex RGB (uint8) from normalised positions: a smooth, readable texture."""
+    """Per-vertex RGB (uint8) from normalised positions, banded along the height
+    so that sliding shows: the studio's 'texture'."""
     lo, hi = V.min(0), V.max(0)
     c = (V - lo) / np.where(hi > lo, hi - lo, 1)
-    stripes = 0.5 + 0.5 * np.sign(np.sin(12 * c[:, 2]))  # bands along the height show sliding
+    stripes = 0.5 + 0.5 * np.sign(np.sin(12 * c[:, 2]))
     rgb = np.stack([c[:, 0], 0.35 + 0.5 * stripes * c[:, 1], 1 - c[:, 0]], 1)
     return (255 * np.clip(rgb, 0, 1)).astype(np.uint8)
 
 
+def _faces(mesh) -> np.ndarray:
+    return np.hstack([np.full((mesh.n_faces, 1), 3), mesh.F]).ravel()
+
+
+class EnergyPlot(QtWidgets.QWidget):
+    """Distortion per iteration (matplotlib canvas, redrawn lazily)."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
+        from matplotlib.figure import Figure
+
+        self.figure = Figure(figsize=(3, 1.8), dpi=80)
+        self.canvas = FigureCanvasQTAgg(self.figure)
+        self.ax = self.figure.add_subplot()
+        self.ax.set_xlabel("iteration", fontsize=8)
+        self.ax.set_ylabel("distortion", fontsize=8)
+        self.ax.tick_params(labelsize=7)
+        (self.line,) = self.ax.plot([], [], "-o", ms=2)
+        self.figure.tight_layout()
+        lay = QtWidgets.QVBoxLayout(self)
+        lay.setContentsMargins(0, 0, 0, 0)
+        lay.addWidget(self.canvas)
+
+    def set_data(self, history):
+        x = [h[0] for h in history]
+        y = [max(h[1], 1e-16) for h in history]
+        self.line.set_data(x, y)
+        if x:
+            self.ax.set_yscale("log")
+            self.ax.set_xlim(0, max(x) + 1)
+            self.ax.set_ylim(min(y) / 1.5, max(y) * 1.5)
+        self.canvas.draw_idle()
+
+
 class StudioWindow(QtWidgets.QMainWindow):
     run_finished = QtCore.Signal()
+    symmetry_finished = QtCore.Signal()
+    frame_rendered = QtCore.Signal(int)
 
     def __init__(self, session: Session):
         super().__init__()
         self.session = session
-        self.setWindowTitle("ICSKM Studio")
-        self.resize(1400, 800)
-        central = QtWidgets.QWidget()
-        layout = QtWidgets.QVBoxLayout(central)
-        views = QtWidgets.QHBoxLayout()
-        self.view_source = QtInteractor(central)
-        self.view_target = QtInteractor(central)
-        views.addWidget(self.view_source.interactor)
-        views.addWidget(self.view_target.interactor)
-        layout.addLayout(views, 1)
-        panel = QtWidgets.QHBoxLayout()
-        self.run_button = QtWidgets.QPushButton("Run ICSKM")
-        self.cancel_button = QtWidgets.QPushButton("Cancel")
-        self.cancel_button.setEnabled(False)
-        self.progress = QtWidgets.QProgressBar()
-        self.status = QtWidgets.QLabel("ready")
-        for w in (self.run_button, self.cancel_button, self.progress, self.status):
-            panel.addWidget(w)
-        layout.addLayout(panel)
-        self.setCentralWidget(central)
-        self.run_button.clicked.connect(self.start_run)
-        self.cancel_button.clicked.connect(self.cancel_run)
-        self._mesh = {}
-        self._worker = None
+        self.quiet_dialogs = False
+        self.frames_dir: Path | None = None
         self.updates = 0
+        self.update_seconds: list[float] = []
         self.last_error = None
+        self._worker = None
+        self._mesh, self._err_mesh, self._actor, self._err_actor = {}, {}, {}, {}
+        self._trees = {}
+        self._colour_mode = "texture"
+        self.setWindowTitle("ICSKM Studio")
+        self.resize(1500, 850)
+        self.setAcceptDrops(True)
+
+        split = QtWidgets.QSplitter()
+        self.view_source = QtInteractor(split)
+        self.view_target = QtInteractor(split)
+        split.addWidget(self.view_source.interactor)
+        split.addWidget(self.view_target.interactor)
+        self.setCentralWidget(split)
+        self._build_panels()
         self._build_menu()
+        self.statusBar().showMessage("right-click a surface to place a landmark")
+
+        self._cam_observers = []
+        self.link_cameras(True)
+        for side, view in (("source", self.view_source), ("target", self.view_target)):
+            view.enable_surface_point_picking(callback=lambda p, s=side: self.pick_point(s, p), show_message=False,
+                                              show_point=False, left_clicking=False)
         session.subscribe(self._on_session)
-        self.view_target.renderer.camera = self.view_source.renderer.camera  # linked cameras
-        self.view_source.iren.add_observer("InteractionEvent", lambda *a: self.view_target.render())
-        self.view_target.iren.add_observer("InteractionEvent", lambda *a: self.view_source.render())
         for side in ("source", "target"):
             if getattr(session, side) is not None:
                 self._show(side)
+        self._refresh_landmarks()
+        self._sync_params_from(session.options)
 
-    # ------------------------------------------------------------- menus and loading
+    # ------------------------------------------------------------- panels
+    def _build_panels(self):
+        tabs = QtWidgets.QTabWidget()
+        dock = QtWidgets.QDockWidget("Studio", self)
+        dock.setWidget(tabs)
+        dock.setFeatures(QtWidgets.QDockWidget.DockWidgetFeature.NoDockWidgetFeatures)
+        self.addDockWidget(QtCore.Qt.DockWidgetArea.RightDockWidgetArea, dock)
+
+        # landmarks
+        lm = QtWidgets.QWidget()
+        v = QtWidgets.QVBoxLayout(lm)
+        self.table = QtWidgets.QTableWidget(0, 4)
+        self.table.setHorizontalHeaderLabels(["#", "source", "target", "name"])
+        self.table.horizontalHeader().setStretchLastSection(True)
+        self.table.setSelectionBehavior(QtWidgets.QAbstractItemView.SelectionBehavior.SelectRows)
+        self.table.itemChanged.connect(self._on_table_edit)
+        v.addWidget(self.table)
+        row = QtWidgets.QGridLayout()
+        buttons = [("Delete", self.delete_selected), ("Clear", self._clear_landmarks), ("Undo", self.session_undo),
+                   ("Redo", self.session_redo), ("Load...", self._open_landmarks), ("Save...", self._save_landmarks),
+                   ("Mirror", self.mirror_selected)]
+        self.landmark_buttons = {}
+        for i, (text, fn) in enumerate(buttons):
+            b = QtWidgets.QPushButton(text)
+            b.clicked.connect(fn)
+            row.addWidget(b, i // 4, i % 4)
+            self.landmark_buttons[text] = b
+        self.landmark_buttons["Mirror"].setToolTip("place the symmetric partner of the selected source landmark (needs Symmetry)")
+        v.addLayout(row)
+        tabs.addTab(lm, "Landmarks")
+
+        # run
+        run = QtWidgets.QWidget()
+        form = QtWidgets.QFormLayout(run)
+        self.preset = QtWidgets.QComboBox()
+        self.preset.addItems(["paper", "default"])
+        self.preset.setToolTip("paper: Algorithm 1 as published; default: the measured best recipe (coarse-to-fine k, beta 1)")
+        self.preset.currentTextChanged.connect(lambda name: self._sync_params_from(PRESETS[name]))
+        form.addRow("preset", self.preset)
+        self.p_k = QtWidgets.QSpinBox(minimum=2, maximum=500)
+        self.p_iters = QtWidgets.QSpinBox(minimum=1, maximum=1000)
+        self.p_samples = QtWidgets.QSpinBox(minimum=3, maximum=100_000)
+        self.p_beta = QtWidgets.QDoubleSpinBox(minimum=0.0, maximum=1e4, decimals=4, singleStep=0.1)
+        self.p_kernel = QtWidgets.QLineEdit()
+        self.p_method = QtWidgets.QComboBox()
+        self.p_method.addItems(["icskm", "icp"])
+        self.p_orient = QtWidgets.QCheckBox("drop flipped triangles")
+        self.p_seed = QtWidgets.QSpinBox(minimum=0, maximum=2**31 - 1)
+        for label, w in (("k", self.p_k), ("iterations", self.p_iters), ("samples", self.p_samples), ("beta", self.p_beta),
+                         ("kernel", self.p_kernel), ("method", self.p_method), ("orientation", self.p_orient), ("seed", self.p_seed)):
+            form.addRow(label, w)
+        h = QtWidgets.QHBoxLayout()
+        self.run_button = QtWidgets.QPushButton("Run ICSKM")
+        self.cancel_button = QtWidgets.QPushButton("Cancel")
+        self.cancel_button.setEnabled(False)
+        self.run_button.clicked.connect(self.start_run)
+        self.cancel_button.clicked.connect(self.cancel_run)
+        h.addWidget(self.run_button)
+        h.addWidget(self.cancel_button)
+        form.addRow(h)
+        self.progress = QtWidgets.QProgressBar()
+        self.status = QtWidgets.QLabel("ready")
+        self.status.setWordWrap(True)
+        form.addRow(self.progress)
+        form.addRow(self.status)
+        self.energy = EnergyPlot()
+        form.addRow(self.energy)
+        tabs.addTab(run, "Run")
+
+        # view
+        view = QtWidgets.QWidget()
+        vf = QtWidgets.QFormLayout(view)
+        self.mode_texture = QtWidgets.QRadioButton("texture transfer")
+        self.mode_error = QtWidgets.QRadioButton("error map")
+        self.mode_texture.setChecked(True)
+        self.mode_texture.toggled.connect(lambda on: self.set_colour_mode("texture" if on else "error"))
+        vf.addRow("target colours", self.mode_texture)
+        vf.addRow("", self.mode_error)
+        self.link_box = QtWidgets.QCheckBox("link cameras")
+        self.link_box.setChecked(True)
+        self.link_box.toggled.connect(self.link_cameras)
+        vf.addRow(self.link_box)
+        self.slider = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
+        self.slider.setEnabled(False)
+        self.slider.valueChanged.connect(self._on_slider)
+        self.slider_label = QtWidgets.QLabel("no run yet")
+        vf.addRow("replay", self.slider)
+        vf.addRow("", self.slider_label)
+        self.symmetry_button = QtWidgets.QPushButton("Symmetry of the source")
+        self.symmetry_button.clicked.connect(self.start_symmetry)
+        vf.addRow(self.symmetry_button)
+        tabs.addTab(view, "View")
+        self.tabs = tabs
+
     def _build_menu(self):
         m = self.menuBar().addMenu("&File")
         for side in ("source", "target"):
-            act = m.addAction(f"Open {side}...")
-            act.triggered.connect(lambda _=False, s=side: self._open_dialog(s))
-        m.addAction("Open landmarks...").triggered.connect(self._open_landmarks)
-        m.addAction("Save map...").triggered.connect(self._save_map)
-        m.addAction("Screenshot...").triggered.connect(lambda: self._screenshot_dialog())
+            m.addAction(f"Open {side}...").triggered.connect(lambda _=False, s=side: self._open_dialog(s))
+        self.recent_menu = m.addMenu("Recent files")
+        self._fill_recent()
         m.addSeparator()
-        m.addAction("Quit").triggered.connect(self.close)
+        m.addAction("Open landmarks...").triggered.connect(self._open_landmarks)
+        m.addAction("Import .pid pair...").triggered.connect(self._import_pid)
+        m.addAction("Save landmarks...", QtGui.QKeySequence.StandardKey.Save).triggered.connect(self._save_landmarks)
+        m.addSeparator()
+        m.addAction("Export map...").triggered.connect(self._save_map)
+        m.addAction("Screenshot...").triggered.connect(self._screenshot_dialog)
+        m.addAction("Export iteration frames...").triggered.connect(self._export_frames_dialog)
+        m.addSeparator()
+        m.addAction("Quit", QtGui.QKeySequence.StandardKey.Quit).triggered.connect(self.close)
+        e = self.menuBar().addMenu("&Edit")
+        e.addAction("Undo", QtGui.QKeySequence.StandardKey.Undo).triggered.connect(self.session_undo)
+        e.addAction("Redo", QtGui.QKeySequence.StandardKey.Redo).triggered.connect(self.session_redo)
+        e.addAction("Delete landmark", QtGui.QKeySequence.StandardKey.Delete).triggered.connect(self.delete_selected)
 
+    # ------------------------------------------------------------- messages
+    def show_error(self, message: str):
+        self.last_error = message
+        self.status.setText("error: " + message)
+        self.statusBar().showMessage("error: " + message)
+        if not self.quiet_dialogs and QtWidgets.QApplication.platformName() != "offscreen":
+            QtWidgets.QMessageBox.warning(self, "ICSKM Studio", message)
+
+    def _confirm(self, question: str) -> bool:
+        if self.quiet_dialogs or QtWidgets.QApplication.platformName() == "offscreen":
+            return True
+        b = QtWidgets.QMessageBox.question(self, "ICSKM Studio", question)
+        return b == QtWidgets.QMessageBox.StandardButton.Yes
+
+    # ------------------------------------------------------------- loading
     def _open_dialog(self, side):
         path, _ = QtWidgets.QFileDialog.getOpenFileName(self, f"Open {side} mesh", "", "Meshes (*.off *.obj *.ply *.stl)")
         if path:
             self.load(side, path)
 
     def load(self, side, path) -> bool:
+        if self.session.landmarks.n_pairs and self.session.dirty and not self._confirm("Discard the landmark edits?"):
+            return False
         try:
             self.session.load(side, path)
+        except InputError as exc:
+            self.show_error(str(exc))
+            return False
+        self._remember(path)
+        return True
+
+    def _remember(self, path):
+        s = QtCore.QSettings("icskm", "studio")
+        recent = [str(Path(path).resolve())] + [p for p in (s.value("recent") or []) if p != str(Path(path).resolve())]
+        s.setValue("recent", recent[:10])
+        self._fill_recent()
+
+    def _fill_recent(self):
+        self.recent_menu.clear()
+        for p in QtCore.QSettings("icskm", "studio").value("recent") or []:
+            sub = self.recent_menu.addMenu(Path(p).name)
+            sub.addAction("as source").triggered.connect(lambda _=False, q=p: self.load("source", q))
+            sub.addAction("as target").triggered.connect(lambda _=False, q=p: self.load("target", q))
+
+    def dragEnterEvent(self, event):
+        if event.mimeData().hasUrls():
+            event.acceptProposedAction()
+
+    def dropEvent(self, event):
+        urls = [u.toLocalFile() for u in event.mimeData().urls()]
+        if len(urls) >= 2:
+            self.load("source", urls[0]) and self.load("target", urls[1])
+        elif urls:
+            x = event.position().x() if hasattr(event, "position") else event.pos().x()
+            self.load("source" if x < self.centralWidget().width() / 2 else "target", urls[0])
+
+    # ------------------------------------------------------------- landmarks
+    def pick_point(self, side: str, point) -> int | None:
+        """A click on a surface: snap to the nearest vertex and add (or move) a landmark."""
+        mesh = getattr(self.session, side)
+        if mesh is None or point is None:
+            return None
+        tree = self._trees.get(side)
+        if tree is None:
+            tree = self._trees[side] = cKDTree(mesh.V)
+        v = int(tree.query(np.asarray(point, float))[1])
+        try:
+            self.session.pick(side, v)
+        except InputError as exc:
+            self.show_error(str(exc))
+            return None
+        return v
+
+    def _selected_row(self) -> int | None:
+        rows = sorted({i.row() for i in self.table.selectedIndexes()})
+        return rows[0] if rows else None
+
+    def delete_selected(self):
+        r = self._selected_row()
+        if r is not None:
+            self.session.delete(r)
+
+    def _clear_landmarks(self):
+        if self._confirm("Remove every landmark?"):
+            self.session.clear_landmarks()
+
+    def session_undo(self):
+        self.session.undo()
+
+    def session_redo(self):
+        self.session.redo()
+
+    def mirror_selected(self):
+        sym = self.session.symmetry
+        r = self._selected_row()
+        lm = self.session.landmarks
+        if sym is None:
+            self.show_error("compute the symmetry of the source first (View > Symmetry)")
+            return
+        if r is None or r >= len(lm.source):
+            self.show_error("select a landmark placed on the source")
+            return
+        self.session.pick("source", int(sym.p2p[lm.source[r]]))
+
+    def _on_table_edit(self, item):
+        if item.column() == 3 and not self._filling_table:
+            self.session.rename(item.row(), item.text())
+
+    _filling_table = False
+
+    def _refresh_landmarks(self):
+        lm = self.session.landmarks
+        n = max(len(lm.source), len(lm.target))
+        self._filling_table = True
+        self.table.setRowCount(n)
+        for i in range(n):
+            vals = [str(i + 1), str(lm.source[i]) if i < len(lm.source) else "-",
+                    str(lm.target[i]) if i < len(lm.target) else "-", lm.name(i)]
+            for c, val in enumerate(vals):
+                it = QtWidgets.QTableWidgetItem(val)
+                if c != 3:
+                    it.setFlags(it.flags() & ~QtCore.Qt.ItemFlag.ItemIsEditable)
+                self.table.setItem(i, c, it)
+        self._filling_table = False
+        for side, view, picks in (("source", self.view_source, lm.source), ("target", self.view_target, lm.target)):
+            mesh = getattr(self.session, side)
+            view.remove_actor("landmarks")
+            if mesh is None or not picks:
+                view.render()
+                continue
+            pts = np.asarray(mesh.V)[list(picks)]
+            view.add_point_labels(pts, [str(i + 1) for i in range(len(picks))], name="landmarks", point_size=10,
+                                  point_color="red", font_size=14, shape_opacity=0.6, always_visible=True, reset_camera=False)
+            view.render()
+
+    def _open_landmarks(self):
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open landmarks", "", "Landmarks (*.json *.txt)")
+        if path:
+            self.load_landmarks(path)
+
+    def load_landmarks(self, path, path_target=None) -> bool:
+        try:
+            self.session.load_landmarks(path, path_target)
             return True
         except InputError as exc:
             self.show_error(str(exc))
             return False
 
-    def _open_landmarks(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open landmarks", "", "Landmarks (*.txt *.json)")
+    def _import_pid(self):
+        a, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Source .pid", "", "Feature points (*.pid)")
+        if a:
+            b, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Target .pid", str(Path(a).parent), "Feature points (*.pid)")
+            if b:
+                self.load_landmarks(a, b)
+
+    def _save_landmarks(self):
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save landmarks", "landmarks.json", "JSON (*.json)")
         if path:
             try:
-                self.session.load_landmarks(path)
+                self.session.save_landmarks(path)
             except InputError as exc:
                 self.show_error(str(exc))
 
-    def _save_map(self):
-        if self.session.p2p_xy is None:
-            self.show_error("no map yet: run ICSKM first")
-            return
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save map", "map.txt")
-        if path:
-            from icskm_core.io import write_map
+    # ------------------------------------------------------------- views
+    def link_cameras(self, on: bool):
+        for view, obs in self._cam_observers:
+            view.iren.remove_observer(obs)
+        self._cam_observers = []
+        if on:
+            self.view_target.renderer.camera = self.view_source.renderer.camera
+            for a, b in ((self.view_source, self.view_target), (self.view_target, self.view_source)):
+                obs = a.iren.add_observer("InteractionEvent", lambda *_, v=b: v.render())
+                self._cam_observers.append((a, obs))
+        else:
+            self.view_target.renderer.camera = self.view_source.renderer.camera.copy()
+        self.view_target.render()
 
-            write_map(path, self.session.p2p_xy)
+    def _on_session(self, event, payload):
+        if event == "mesh":
+            self._trees.pop(payload, None)
+            self._show(payload)
+            self._refresh_landmarks()
+            self._reset_replay()
+        elif event == "landmarks":
+            self._refresh_landmarks()
+        elif event == "map":
+            self._update_colours()
+            self.energy.set_data(self.session.history)
+        elif event == "history":
+            self._update_colours()
+
+    def _show(self, side):
+        mesh = getattr(self.session, side)
+        view = self.view_source if side == "source" else self.view_target
+        view.clear_actors()
+        poly = pv.PolyData(np.asarray(mesh.V, float), _faces(mesh))
+        if side == "source":
+            poly.point_data["rgb"] = position_colours(mesh.V)
+        else:
+            poly.point_data["rgb"] = np.full((mesh.n_vertices, 3), 200, np.uint8)
+        self._actor[side] = view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
+        err = pv.PolyData(np.asarray(mesh.V, float), _faces(mesh))
+        err.point_data["error"] = np.zeros(mesh.n_vertices)
+        self._err_actor[side] = view.add_mesh(err, scalars="error", clim=ERROR_RANGE, cmap="viridis", smooth_shading=True,
+                                              name="error", scalar_bar_args={"title": self._error_title(side), "n_labels": 3})
+        self._err_actor[side].SetVisibility(False)
+        self._mesh[side], self._err_mesh[side] = poly, err
+        view.add_text(f"{side}: {mesh.name} ({mesh.n_vertices} vertices)", font_size=9, name="title")
+        self._apply_mode()
+        view.reset_camera()
+        view.render()
+
+    def _error_title(self, side):
+        if side == "source":
+            return "d(x, mirror x) / sqrt(area)"
+        return "error / sqrt(area) (Euclidean)" if self.session.ground_truth_known() else "no ground truth"
+
+    def set_colour_mode(self, mode: str):
+        if mode not in ("texture", "error", "symmetry"):
+            raise ValueError(mode)
+        if mode == "error" and not self.session.ground_truth_known():
+            self.statusBar().showMessage("no ground truth for these meshes (different vertex counts): the error map is empty")
+        if mode != "symmetry" and "target" not in self._actor and self.session.target is not None:
+            self._show("target")  # leaving symmetry mode: the target comes back
+        self._colour_mode = mode
+        self._apply_mode()
+        self._update_colours()
+
+    def _apply_mode(self):
+        for side, view in (("source", self.view_source), ("target", self.view_target)):
+            if side not in self._actor:
+                continue
+            err_on = (self._colour_mode == "error" and side == "target") or (self._colour_mode == "symmetry" and side == "source")
+            self._actor[side].SetVisibility(not err_on)
+            self._err_actor[side].SetVisibility(err_on)
+            for bar in list(view.scalar_bars.values()):
+                bar.SetVisibility(err_on)
+            view.render()
+
+    def _update_colours(self):
+        t0 = time.perf_counter()
+        s = self.session
+        if s.p2p_yx is None or "target" not in self._mesh or s.source is None:
+            return
+        if self._colour_mode == "error":
+            e = s.error_per_target_vertex()
+            self._err_mesh["target"].point_data["error"][:] = e if e is not None else 0.0
+            self._err_mesh["target"].Modified()
+        else:
+            self._mesh["target"].point_data["rgb"][:] = position_colours(s.source.V)[s.p2p_yx]
+            self._mesh["target"].Modified()
+        self.view_target.render()
+        self.updates += 1
+        self.update_seconds.append(time.perf_counter() - t0)
+
+    # ------------------------------------------------------------- replay
+    def _reset_replay(self):
+        self.slider.setEnabled(False)
+        self.slider_label.setText("no run yet")
+
+    def _arm_replay(self):
+        n = len(self.session.frames)
+        if n:
+            self.slider.blockSignals(True)
+            self.slider.setRange(0, n - 1)
+            self.slider.setValue(n - 1)
+            self.slider.blockSignals(False)
+            self.slider.setEnabled(True)
+            self.slider_label.setText(f"iteration {self.session.frames[-1].iteration} of {n}")
+
+    def _on_slider(self, i):
+        if 0 <= i < len(self.session.frames):
+            self.session.show_frame(i)
+            f = self.session.frames[i]
+            self.slider_label.setText(f"iteration {f.iteration}: distortion {f.distortion:.3e}")
+
+    # ------------------------------------------------------------- export
+    def screenshot(self, path, which: str = "both"):
+        """PNG of the source view, the target view, or both side by side (atomic)."""
+        from PIL import Image
+
+        from icskm_core.io import atomic_write_bytes
+
+        imgs = []
+        if which in ("both", "source"):
+            imgs.append(self.view_source.screenshot(None, return_img=True))
+        if which in ("both", "target"):
+            imgs.append(self.view_target.screenshot(None, return_img=True))
+        h = min(i.shape[0] for i in imgs)
+        buf = io.BytesIO()
+        Image.fromarray(np.concatenate([i[:h] for i in imgs], axis=1)).save(buf, format="PNG")
+        atomic_write_bytes(path, buf.getvalue())
 
     def _screenshot_dialog(self):
         path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Screenshot", "studio.png", "PNG (*.png)")
         if path:
             self.screenshot(path)
 
-    def show_error(self, message: str):
-        self.last_error = message
-        self.status.setText("error: " + message)
-        if QtWidgets.QApplication.platformName() != "offscreen" and not getattr(self, "quiet_dialogs", False):
-            QtWidgets.QMessageBox.warning(self, "ICSKM Studio", message)
+    def export_frames(self, folder) -> int:
+        """Replay the stored iterations into ``folder/frame_NNN.png``; returns the count."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        for i in range(len(self.session.frames)):
+            self.session.show_frame(i)
+            self.screenshot(folder / f"frame_{self.session.frames[i].iteration:03d}.png")
+        self._arm_replay()
+        return len(self.session.frames)
 
-    # ------------------------------------------------------------- views
-    def _on_session(self, event, payload):
-        if event == "mesh":
-            self._show(payload)
-        elif event == "map":
-            self._update_colours()
-
-    def _show(self, side):
-        mesh = getattr(self.session, side)
-        view = self.view_source if side == "source" else self.view_target
-        view.clear()
-        faces = np.hstack([np.full((mesh.n_faces, 1), 3), mesh.F]).ravel()
-        poly = pv.PolyData(np.asarray(mesh.V), faces)
-        src = self.session.source
-        poly.point_data["rgb"] = position_colours(mesh.V) if side == "source" or src is None else np.full((mesh.n_vertices, 3), 200, np.uint8)
-        view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True)
-        view.add_text(f"{side}: {mesh.name} ({mesh.n_vertices} vertices)", font_size=9)
-        self._mesh[side] = poly
-        view.reset_camera()
-        view.render()
-
-    def _update_colours(self):
-        if self.session.p2p_yx is None or "target" not in self._mesh:
+    def _export_frames_dialog(self):
+        if not self.session.frames:
+            self.show_error("no iterations to export: run ICSKM first")
             return
-        src_rgb = position_colours(self.session.source.V)
-        self._mesh["target"].point_data["rgb"][:] = src_rgb[self.session.p2p_yx]
-        self._mesh["target"].Modified()
-        self.view_target.render()
-        self.updates += 1
+        d = QtWidgets.QFileDialog.getExistingDirectory(self, "Folder for the frames")
+        if d:
+            self.export_frames(d)
 
-    def screenshot(self, path):
-        img_a = self.view_source.screenshot(None, return_img=True)
-        img_b = self.view_target.screenshot(None, return_img=True)
-        h = min(img_a.shape[0], img_b.shape[0])
-        from PIL import Image
+    def _save_map(self):
+        if self.session.p2p_xy is None:
+            self.show_error("no map yet: run ICSKM first")
+            return
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export map", "map.txt")
+        if path:
+            from icskm_core.io import write_map
 
-        from icskm_core.io import atomic_write_bytes
-        import io
+            try:
+                write_map(path, self.session.p2p_xy)
+            except InputError as exc:
+                self.show_error(str(exc))
 
-        buf = io.BytesIO()
-        Image.fromarray(np.concatenate([img_a[:h], img_b[:h]], axis=1)).save(buf, format="PNG")
-        atomic_write_bytes(path, buf.getvalue())
+    # ------------------------------------------------------------- parameters
+    def _sync_params_from(self, o: Options):
+        self.p_k.setValue(o.k)
+        self.p_iters.setValue(o.iters)
+        self.p_samples.setValue(o.samples)
+        self.p_beta.setValue(o.beta)
+        self.p_kernel.setText(str(o.kernel))
+        self.p_method.setCurrentText(o.method)
+        self.p_orient.setChecked(o.orientation_filter)
+        self.p_seed.setValue(o.seed)
+        self._k_start = o.k_start
+
+    def options_from_panel(self) -> Options:
+        k = self.p_k.value()
+        k_start = None if self._k_start is None else min(self._k_start, k)
+        return replace(self.session.options, k=k, iters=self.p_iters.value(), samples=self.p_samples.value(),
+                       beta=self.p_beta.value(), kernel=parse_kernel(self.p_kernel.text()), method=self.p_method.currentText(),
+                       orientation_filter=self.p_orient.isChecked(), seed=self.p_seed.value(), k_start=k_start)
 
     # ------------------------------------------------------------- running
+    def _busy(self, busy: bool):
+        self.run_button.setEnabled(not busy)
+        self.symmetry_button.setEnabled(not busy)
+        self.cancel_button.setEnabled(busy)
+
     def start_run(self):
         s = self.session
+        if self._worker is not None:
+            return
         if s.source is None or s.target is None:
             self.show_error("load a source and a target mesh first")
             return
+        try:
+            opts = self.options_from_panel()
+        except ValueError as exc:
+            self.show_error(f"bad parameter: {exc}")
+            return
+        if max(s.source.n_vertices, s.target.n_vertices) > LARGE_MESH and not self._confirm(
+                "These meshes are large: the eigen-decomposition alone can take minutes. Start?"):
+            return
+        s.options = opts
+        self.last_error = None
         pairs = s.landmark_array()
         init = "landmarks" if len(pairs) >= 3 else "auto"
-        if s.p2p_xy is not None:
-            init = np.array(s.p2p_xy)  # warm start from the current map
-        opts = s.options
+        if s.p2p_xy is not None and len(s.p2p_xy) == s.source.n_vertices:
+            init = np.array(s.p2p_xy)  # warm start from the map shown
         self.progress.setRange(0, opts.iters)
         self.progress.setValue(0)
-        self.run_button.setEnabled(False)
-        self.cancel_button.setEnabled(True)
+        self._busy(True)
         self.status.setText("computing spectra...")
+        source, target = s.source, s.target
 
         @thread_worker
         def work():
-            for ev in match_iter(s.source, s.target, opts, landmarks=pairs if len(pairs) else None, init=init):
+            for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
                 if isinstance(ev, IterationState):
                     p2p_xy, p2p_yx = ev.maps()
-                    yield (ev.iteration, ev.n_iterations, ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
+                    yield ("iteration", ev.iteration, ev.n_iterations, ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
                 else:
-                    yield ev.name
+                    yield ("phase", f"{ev.name}: {ev.detail}")
 
-        w = work()
-        w.yielded.connect(self._on_progress)
-        w.errored.connect(self._on_error)
-        w.finished.connect(self._on_finished)
-        self._worker = w
+        self._launch(work(), self._on_progress, self._on_run_finished)
+
+    def _launch(self, worker, on_yield, on_done):
+        worker.yielded.connect(on_yield)
+        worker.errored.connect(self._on_error)
+        worker.finished.connect(on_done)
+        self._worker = worker
         self._t0 = time.perf_counter()
-        w.start()
+        worker.start()
 
     def cancel_run(self):
         if self._worker is not None:
-            self._worker.quit()
+            self._worker.quit()  # stops at the generator's next yield: within one iteration
             self.status.setText("cancelling...")
 
     def _on_progress(self, item):
-        if isinstance(item, str):
-            self.status.setText(f"{item}...")
+        if item[0] == "phase":
+            self.status.setText(item[1] + "...")
             return
-        it, n, dist, p2p_xy, p2p_yx, elapsed = item
-        self.session.set_result(p2p_xy, p2p_yx, it, dist)
+        _, it, n, dist, p2p_xy, p2p_yx, elapsed = item
+        self.session.set_result(p2p_xy, p2p_yx, it, dist, elapsed)
         self.progress.setValue(it)
         eta = elapsed / it * (n - it)
-        self.status.setText(f"iteration {it}/{n}  distortion {dist:.3e}  ETA {eta:.1f}s")
+        self.status.setText(f"iteration {it}/{n}  distortion {dist:.3e}  elapsed {elapsed:.1f}s  ETA {eta:.1f}s")
+        if self.frames_dir is not None:
+            self.frames_dir.mkdir(parents=True, exist_ok=True)
+            self.screenshot(self.frames_dir / f"frame_{it:03d}.png")
+            self.frame_rendered.emit(it)
 
     def _on_error(self, exc):
         self.show_error(str(exc) if isinstance(exc, InputError) else f"run failed: {exc!r}")
 
-    def _on_finished(self):
+    def _on_run_finished(self):
         self._worker = None
-        self.run_button.setEnabled(True)
-        self.cancel_button.setEnabled(False)
+        self._busy(False)
         if self.last_error is None:
-            self.status.setText(self.status.text().replace("ETA", "done, ETA") if self.session.history else "stopped")
+            n = len(self.session.frames)
+            done = n and n == self.session.options.iters
+            self.status.setText((self.status.text().split("  ETA")[0] + ("  done" if done else "  cancelled: last map kept"))
+                                if n else "stopped before the first iteration")
+        self._arm_replay()
         self.run_finished.emit()
+
+    # ------------------------------------------------------------- symmetry
+    def start_symmetry(self):
+        from icskm_core.symmetry import SymmetryResult, symmetry_iter
+
+        s = self.session
+        if self._worker is not None:
+            return
+        if s.source is None:
+            self.show_error("load a source mesh first")
+            return
+        self.last_error = None
+        self._busy(True)
+        self.status.setText("symmetry: computing the spectrum...")
+        mesh = s.source
+
+        @thread_worker
+        def work():
+            for ev in symmetry_iter(mesh):
+                if isinstance(ev, SymmetryResult):
+                    yield ("result", ev)
+                elif isinstance(ev, IterationState):
+                    yield ("iteration", ev.iteration, ev.n_iterations)
+                else:
+                    yield ("phase", f"symmetry {ev.name}: {ev.detail}")
+
+        self.progress.setRange(0, 1)
+        self._launch(work(), self._on_symmetry_progress, self._on_symmetry_finished)
+
+    def _on_symmetry_progress(self, item):
+        if item[0] == "phase":
+            self.status.setText(item[1])
+        elif item[0] == "iteration":
+            self.progress.setRange(0, item[2])
+            self.progress.setValue(item[1])
+            self.status.setText(f"symmetry: refinement {item[1]}/{item[2]}")
+        else:
+            self.show_symmetry(item[1])
+
+    def show_symmetry(self, result):
+        """Distance colour map with the axis on the source view; the mirrored texture on the target view."""
+        s = self.session
+        s.set_symmetry(result)
+        self._err_mesh["source"].point_data["error"][:] = result.distance
+        self._err_mesh["source"].Modified()
+        view = self.view_target
+        view.clear_actors()
+        poly = pv.PolyData(np.asarray(s.source.V, float), _faces(s.source))
+        poly.point_data["rgb"] = position_colours(s.source.V)[result.p2p]
+        view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
+        view.add_text("source, texture pulled through its symmetry (mirrored)", font_size=9, name="title")
+        self._actor.pop("target", None)
+        self._mesh.pop("target", None)
+        self._colour_mode = "symmetry"
+        self._apply_mode()
+        if len(result.axis):
+            self.view_source.add_points(np.asarray(s.source.V)[result.axis], color="red", point_size=6,
+                                        render_points_as_spheres=True, name="axis", reset_camera=False)
+        self.status.setText(f"symmetry: orientation {result.orientation:+.2f} (-1 = reversing), {len(result.axis)} axis vertices "
+                            f"(red), {result.info['timings']['total']:.1f}s")
+        self.view_source.render()
+        view.render()
+
+    def _on_symmetry_finished(self):
+        self._worker = None
+        self._busy(False)
+        self.symmetry_finished.emit()
 
     def closeEvent(self, event):
         if self._worker is not None:

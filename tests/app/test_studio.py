@@ -1,6 +1,9 @@
-"""Studio smoke tests under a virtual display (Xvfb)."""
+"""The studio under a virtual display (Xvfb): loading, picking, editing, runs, cancel, exports."""
 
+import json
 import os
+import threading
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,45 +13,177 @@ pytestmark = pytest.mark.gui
 if not os.environ.get("DISPLAY"):
     pytest.skip("no X display (run the suite through scripts/test, which starts Xvfb)", allow_module_level=True)
 
+from app.main import main as studio_main  # noqa: E402
 from app.model import Session, demo_paths  # noqa: E402
 from app.window import StudioWindow  # noqa: E402
 
 
-@pytest.fixture
-def window(qtbot):
-    s = Session()
+def _session(landmarks=True, autosave=None):
+    s = Session(autosave_path=autosave)
     src, tgt, lm = demo_paths()
     s.load("source", src)
     s.load("target", tgt)
-    s.load_landmarks(lm)
-    from dataclasses import replace
-
+    if landmarks:
+        s.load_landmarks(lm)
     s.options = replace(s.options, iters=6, k=40, k_start=10)
-    w = StudioWindow(s)
+    return s
+
+
+@pytest.fixture
+def window(qtbot):
+    w = StudioWindow(_session())
     w.quiet_dialogs = True
     qtbot.addWidget(w)
     w.show()
+    qtbot.waitExposed(w)
     yield w
     w.close()
 
 
-def test_run_on_demo_pair_updates_every_iteration(window, qtbot):
-    with qtbot.waitSignal(window.run_finished, timeout=60000):
+def _run(window, qtbot, timeout=60000):
+    with qtbot.waitSignal(window.run_finished, timeout=timeout):
         window.start_run()
-    assert window.updates == 6
-    assert len(window.session.history) == 6
+
+
+def test_run_on_demo_pair_updates_every_iteration(window, qtbot):
+    _run(window, qtbot)
+    assert window.updates == 6 and len(window.session.frames) == 6
     p = window.session.p2p_xy
-    assert (p == np.arange(len(p))).mean() > 0.5  # identical vertex order: ground truth is the identity
+    assert (p == np.arange(len(p))).mean() > 0.5  # identical vertex order: the truth is the identity
+    # the target's colours are the source texture pulled through the map, in the same array
+    rgb = window._mesh["target"].point_data["rgb"]
+    from app.window import position_colours
+
+    np.testing.assert_array_equal(rgb, position_colours(window.session.source.V)[window.session.p2p_yx])
+    assert max(window.update_seconds) < 0.5
+
+
+def test_replay_slider_and_error_map(window, qtbot):
+    _run(window, qtbot)
+    assert window.slider.isEnabled() and window.slider.maximum() == 5
+    window.slider.setValue(0)
+    np.testing.assert_array_equal(window.session.p2p_yx, window.session.frames[0].p2p_yx)
+    window.set_colour_mode("error")
+    err = window._err_mesh["target"].point_data["error"]
+    np.testing.assert_allclose(err, window.session.error_per_target_vertex())
+    assert window._err_actor["target"].GetVisibility() and not window._actor["target"].GetVisibility()
+
+
+def test_pick_by_simulated_right_click(window, qtbot):
+    window.session.clear_landmarks()
+    for view in (window.view_source, window.view_target):
+        w, h = view.window_size
+        view.iren._mouse_right_button_click(w // 2, h // 2)
+    lm = window.session.landmarks
+    assert len(lm.source) == 1 and len(lm.target) == 1
+    assert window.table.rowCount() == 1 and window.table.item(0, 1).text() == str(lm.source[0])
+    # the pick snapped to a vertex of the surface under the cursor
+    assert 0 <= lm.source[0] < window.session.source.n_vertices
+
+
+def test_landmark_edits_undo_redo_save_load(window, tmp_path):
+    s = window.session
+    n0 = s.landmarks.n_pairs
+    window.pick_point("source", s.source.V[10])
+    window.pick_point("target", s.target.V[10] + 1e-4)  # snaps to the nearest vertex
+    assert s.landmarks.n_pairs == n0 + 1 and s.landmarks.source[-1] == 10 and s.landmarks.target[-1] == 10
+    s.rename(n0, "knee")
+    assert window.table.item(n0, 3).text() == "knee"
+    s.delete(0)
+    assert s.landmarks.n_pairs == n0
+    s.undo()
+    assert s.landmarks.n_pairs == n0 + 1
+    s.redo()
+    assert s.landmarks.n_pairs == n0
+    path = tmp_path / "lm.json"
+    s.save_landmarks(path)
+    doc = json.loads(path.read_text())
+    assert doc["format"] == "icskm-landmarks" and len(doc["pairs"]) == n0 and "source_xyz" in doc["pairs"][0]
+    s.clear_landmarks()
+    assert window.load_landmarks(path) and s.landmarks.n_pairs == n0
+    assert s.landmarks.name(n0 - 1) == "knee"
+
+
+def test_pid_import_and_bad_landmarks(window, tmp_path):
+    (tmp_path / "a.pid").write_text("1 0 0\n2 0 0\n3 0 0\n")
+    (tmp_path / "b.pid").write_text("1 0 0\n2 0 0\n3 0 0\n")
+    assert window.load_landmarks(tmp_path / "a.pid", tmp_path / "b.pid")
+    assert window.session.landmarks.pairs().tolist() == [[1, 1], [2, 2], [3, 3]]
+    before = window.session.landmarks
+    (tmp_path / "bad.txt").write_text("0 999999\n")
+    assert not window.load_landmarks(tmp_path / "bad.txt")
+    assert window.session.landmarks is before and "999999" in window.last_error
+
+
+def test_autosave_keeps_landmarks(qtbot, tmp_path):
+    auto = tmp_path / "autosave.json"
+    s = _session(autosave=auto)
+    s.pick("source", 5)
+    s.pick("target", 5)
+    doc = json.loads(auto.read_text())
+    assert [p["source"] for p in doc["pairs"]][-1] == 5
 
 
 def test_bad_file_keeps_session(window, tmp_path):
     bad = tmp_path / "bad.off"
     bad.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n")
-    before = window.session.source
+    before, lm = window.session.source, window.session.landmarks
     assert not window.load("source", bad)
-    assert window.session.source is before
+    assert window.session.source is before and window.session.landmarks is lm
     assert "out of range" in window.last_error
 
 
-def test_cameras_are_linked(window):
+def test_cameras_are_linked_and_unlink(window):
     assert window.view_source.renderer.camera is window.view_target.renderer.camera
+    window.link_box.setChecked(False)
+    assert window.view_source.renderer.camera is not window.view_target.renderer.camera
+    window.link_box.setChecked(True)
+    assert window.view_source.renderer.camera is window.view_target.renderer.camera
+
+
+def test_cancel_keeps_last_map_and_restart_20_times(window, qtbot):
+    window.session.options = replace(window.session.options, iters=200)
+    window._sync_params_from(window.session.options)
+    threads_before = threading.active_count()
+    for _ in range(20):
+        with qtbot.waitSignal(window.run_finished, timeout=60000):
+            window.start_run()
+            qtbot.waitUntil(lambda: len(window.session.frames) >= 1, timeout=30000)
+            window.cancel_run()
+        frames = window.session.frames
+        assert 1 <= len(frames) < 200
+        np.testing.assert_array_equal(window.session.p2p_yx, frames[-1].p2p_yx)  # the last complete map stays shown
+        assert "cancelled" in window.status.text()
+        window.session.p2p_xy = None  # next run starts afresh rather than warm
+    qtbot.wait(200)
+    assert threading.active_count() <= threads_before + 1
+
+
+def test_frames_export(window, qtbot, tmp_path):
+    window.frames_dir = tmp_path / "frames"
+    _run(window, qtbot)
+    assert sorted(p.name for p in window.frames_dir.iterdir()) == [f"frame_{i:03d}.png" for i in range(1, 7)]
+    n = window.export_frames(tmp_path / "replay")
+    assert n == 6 and len(list((tmp_path / "replay").glob("*.png"))) == 6
+
+
+def test_symmetry_mode_and_mirror_landmark(window, qtbot):
+    with qtbot.waitSignal(window.symmetry_finished, timeout=120000):
+        window.start_symmetry()
+    sym = window.session.symmetry
+    assert sym is not None and sym.orientation < -0.9
+    window.table.selectRow(0)
+    n = len(window.session.landmarks.source)
+    window.mirror_selected()
+    lm = window.session.landmarks
+    assert len(lm.source) == n + 1 and lm.source[-1] == sym.p2p[lm.source[0]]
+
+
+def test_scripted_mode_exit_codes(tmp_path, capsys):
+    shot = tmp_path / "shot.png"
+    assert studio_main(["--quit-after-load", "--screenshot", str(shot)]) == 0
+    assert shot.stat().st_size > 1000
+    bad = tmp_path / "bad.off"
+    bad.write_text("not a mesh")
+    assert studio_main([str(bad), str(bad), "--quit-after-load"]) == 2
+    assert "icskm-studio: error:" in capsys.readouterr().err

@@ -144,8 +144,45 @@ class OrientationProbe:
         return float(np.mean(signs)) if signs else 0.0
 
 
+def near_degenerate_pairs(evals_x: np.ndarray, evals_y: np.ndarray, tol: float = 0.12) -> list[int]:
+    """Indices i >= 1 where eigenvalues i and i+1 lie within ``tol`` (relative) on either shape."""
+    out = []
+    for i in range(1, min(len(evals_x), len(evals_y)) - 1):
+        gx = (evals_x[i + 1] - evals_x[i]) / max(evals_x[i], 1e-12)
+        gy = (evals_y[i + 1] - evals_y[i]) / max(evals_y[i], 1e-12)
+        if min(gx, gy) < tol:
+            out.append(i)
+    return out
+
+
+def _block_options() -> list[np.ndarray]:
+    """Rotations and reflections of the plane at multiples of 45 degrees (16 matrices)."""
+    out = []
+    for m in range(8):
+        c, s = np.cos(m * np.pi / 4), np.sin(m * np.pi / 4)
+        out.append(np.array([[c, -s], [s, c]]))
+        out.append(np.array([[c, s], [s, -c]]))
+    return out
+
+
+def _select(results: list[dict], slack: float, confident: float) -> dict:
+    """The lowest-distortion candidate among those that clearly preserve orientation
+    (score >= ``confident``); without any, the best orientation among those within
+    ``slack`` x the lowest distortion.
+
+    Orientation comes first because a mirror image can fit the kernels as well
+    as (or, after a short probe, better than) the true map.
+    """
+    sure = [r for r in results if r["orientation"] >= confident]
+    if sure:
+        return min(sure, key=lambda r: r["distortion"])
+    d_min = min(r["distortion"] for r in results)
+    pool = [r for r in results if r["distortion"] <= slack * d_min + 1e-12]
+    return max(pool, key=lambda r: (r["orientation"], -r["distortion"]))
+
+
 def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
-              distortion_slack: float = 1.5):
+              distortion_slack: float = 1.5, confident: float = 0.5, max_seeds: int = 2):
     """Initial map with no landmarks.
 
     Each candidate sign pattern (:func:`sign_candidates`) gives a diagonal C
@@ -164,23 +201,37 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
     """
     from .icskm import Options, iterate, map_from_C
 
-    cands = sign_candidates(spec_x, spec_y, k0)
     probe = OrientationProbe(mesh_x, seed=seed)
     opts = Options(k=min(k_probe, spec_x.k, spec_y.k), iters=probe_iters, samples=1000, k_start=min(k0 + 1, k_probe),
                    beta=0.1, method="icp", seed=seed)
-    results = []
-    for d in cands:
+
+    def try_C(C0, label):
         last = None
-        for last in iterate(spec_x.evecs, spec_y.evecs, spec_x.evals, spec_y.evals, None, opts, C_init=np.diag(d)):
+        for last in iterate(spec_x.evecs, spec_y.evecs, spec_x.evals, spec_y.evals, None, opts, C_init=C0):
             pass
         image = map_from_C(last.C, spec_x.evecs, spec_y.evecs, rows=probe.rows)
-        results.append({"signs": d, "orientation": probe.score(mesh_y, image), "distortion": last.distortion, "C": last.C})
-    d_min = min(r["distortion"] for r in results)
-    pool = [r for r in results if r["distortion"] <= distortion_slack * d_min + 1e-12]
-    best = max(pool, key=lambda r: (r["orientation"], -r["distortion"]))
+        return {"signs": np.diag(C0).copy(), "label": label, "orientation": probe.score(mesh_y, image),
+                "distortion": last.distortion, "C": last.C, "C0": C0}
+
+    results = [try_C(np.diag(d), "signs") for d in sign_candidates(spec_x, spec_y, k0)]
+    best = _select(results, distortion_slack, confident)
+    if best["orientation"] < confident:
+        # Near-degenerate eigenvalues mix their eigenfunctions by a rotation, which no sign
+        # pattern expresses: try the 2 x 2 blocks of such pairs at multiples of 45 degrees.
+        pairs = near_degenerate_pairs(spec_x.evals[: k0 + 1], spec_y.evals[: k0 + 1])
+        seeds = sorted(results, key=lambda r: r["distortion"])[:max_seeds]
+        for r in seeds:
+            for i in pairs:
+                for B in _block_options():
+                    C0 = r["C0"].copy()
+                    C0[i : i + 2, i : i + 2] = B
+                    results.append(try_C(C0, f"block {i},{i + 1}"))
+        log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
+                 best["orientation"], len(results) - len(seeds), pairs)
+    best = _select(results, distortion_slack, confident)
     p2p = map_from_C(best["C"], spec_x.evecs, spec_y.evecs)
-    info = {"candidates": [{"signs": r["signs"].tolist(), "orientation": r["orientation"], "distortion": r["distortion"]} for r in results],
+    info = {"candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"], "distortion": r["distortion"]} for r in results],
             "chosen": best["signs"].tolist()}
-    log.info("automatic init: %d candidates, %d within the distortion slack; chosen orientation %.2f distortion %.3g",
-             len(results), len(pool), best["orientation"], best["distortion"])
+    log.info("automatic init: %d candidates; chosen %s, orientation %.2f distortion %.3g",
+             len(results), best["label"], best["orientation"], best["distortion"])
     return p2p, info

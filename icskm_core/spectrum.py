@@ -29,7 +29,7 @@ log = logging.getLogger(__name__)
 __all__ = ["laplacian", "eigenpairs", "Spectrum", "compute_spectrum"]
 
 #: bump when the numerical recipe changes, to invalidate cached spectra
-SPECTRUM_VERSION = 1
+SPECTRUM_VERSION = 2  # 2: spectrum on the working set (largest component, clean faces)
 
 
 def laplacian(V: np.ndarray, F: np.ndarray) -> tuple[sp.csc_matrix, sp.csc_matrix]:
@@ -257,6 +257,77 @@ class Spectrum:
         return Spectrum(self.evals[:k], self.evecs[:, :k], self.mass, self.scale, self.timings, self.from_cache)
 
 
+#: fewest surface vertices a spectrum (and so a match) is computed for
+MIN_VERTICES = 20
+
+
+def working_set(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices and faces the spectrum is computed on.
+
+    Degenerate (zero-area) and duplicate faces are dropped, since their
+    cotangent weights are undefined or counted twice; of several connected
+    components only the largest by area is kept (each component adds a zero
+    eigenvalue, which would make the kernels meaningless); unreferenced
+    vertices are left out.  The vertex order of the mesh is never changed:
+    the rest of the vertices follow their nearest kept vertex (see
+    :func:`compute_spectrum`).
+
+    Returns
+    -------
+    core : (c,) int64 ndarray
+        Kept vertex indices, increasing.
+    F : (f, 3) int64 ndarray
+        Kept faces, indexing into ``core``.
+    """
+    from scipy.sparse.csgraph import connected_components
+
+    V, F = np.asarray(mesh.V), np.asarray(mesh.F)
+    dbl = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+    ext = max(float(np.ptp(V, axis=0).max()), 1e-300)
+    good = (dbl > 1e-14 * ext * ext) & (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 0] != F[:, 2])
+    _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+    unique = np.zeros(len(F), bool)
+    unique[first] = True
+    F = F[good & unique]
+    n = len(V)
+    e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]]])
+    adj = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
+    n_comp, label = connected_components(adj, directed=False)
+    if n_comp > 1 or len(F) < len(mesh.F):
+        face_label = label[F[:, 0]]
+        area = np.bincount(face_label, weights=dbl[good & unique], minlength=n_comp)
+        main = int(np.argmax(area))
+        F = F[face_label == main]
+        if n_comp > 1 and np.count_nonzero(area) > 1:
+            log.warning("%s: the spectrum uses the largest of %d components (%.1f%% of the area); the other vertices "
+                        "follow their nearest vertex on it", mesh.name, np.count_nonzero(area), 100 * area[main] / area.sum())
+    core = np.unique(F)
+    remap = np.full(n, -1, np.int64)
+    remap[core] = np.arange(len(core))
+    if len(core) < MIN_VERTICES:
+        from .errors import MeshError
+
+        raise MeshError(f"the mesh is too small for a spectrum: {len(core)} vertices on its surface, "
+                        f"at least {MIN_VERTICES} are needed", mesh.path)
+    return core, remap[F]
+
+
+def _extend(mesh, core, evecs, mass):
+    """Eigenvector rows for vertices outside the working set: those of the nearest kept vertex; mass 0."""
+    from scipy.spatial import cKDTree
+
+    n = mesh.n_vertices
+    V = np.asarray(mesh.V)
+    rest = np.setdiff1d(np.arange(n), core)
+    near = core[cKDTree(V[core]).query(V[rest])[1]]
+    full = np.empty((n, evecs.shape[1]))
+    full[core] = evecs
+    full[rest] = full[near]
+    m = np.zeros(n)
+    m[core] = mass
+    return full, m
+
+
 def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | None = 70) -> Spectrum:
     """Eigenpairs of ``mesh`` scaled to unit area, cached on disk.
 
@@ -285,11 +356,18 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
             return hit
     t0 = time.perf_counter()
     scale = 1.0 / np.sqrt(mesh.area)
-    L, M = laplacian(mesh.V * scale, mesh.F)
+    core, F_core = working_set(mesh)
+    k = min(k, len(core) - 1)
+    L, M = laplacian(np.asarray(mesh.V)[core] * scale, F_core)
     t1 = time.perf_counter()
     evals, evecs = eigenpairs(L, M, k, window=window)
     t2 = time.perf_counter()
-    spec = Spectrum(evals, evecs, M.diagonal().copy(), float(scale), {"laplacian": t1 - t0, "eigen": t2 - t1})
+    mass = M.diagonal().copy()
+    if evecs[:, 0] @ mass < 0:
+        evecs[:, 0] *= -1  # the constant eigenfunction is positive, on every shape
+    if len(core) < n:
+        evecs, mass = _extend(mesh, core, evecs, mass)
+    spec = Spectrum(evals, evecs, mass, float(scale), {"laplacian": t1 - t0, "eigen": t2 - t1})
     if cache:
         _cache.store_spectrum(key, spec)
     return spec

@@ -152,9 +152,13 @@ class PairJob:
         return f"{self.source}_to_{self.target}"
 
     def params(self) -> dict:
+        """What the result depends on (the code version too: an upgrade recomputes)."""
+        from . import __version__
+
         d = asdict(self)
         for k in ("root", "source", "target", "cache"):
             d.pop(k)
+        d["version"] = __version__
         return d
 
     def params_hash(self) -> str:

@@ -26,36 +26,65 @@ class DistanceSolver:
     def __init__(self, V: np.ndarray, F: np.ndarray, method: str = "heat"):
         if method not in ("heat", "exact"):
             raise ValueError(f"method must be 'heat' or 'exact', got {method!r}")
-        self.V, self.F, self.method = V, F, method
+        self.method = method
+        V, F = np.asarray(V, float), np.asarray(F, np.int64)
+        # geometry-central refuses unreferenced vertices, and zero-area or repeated faces
+        # carry no metric: solve on the clean surface, let the other vertices take their
+        # nearest surface vertex's distances (vertex numbering is unchanged for callers)
+        ext = max(float(np.ptp(V, axis=0).max()), 1e-300)
+        dbl = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+        _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+        keep = np.zeros(len(F), bool)
+        keep[first] = True
+        keep &= dbl > 1e-14 * ext * ext
+        F = F[keep]
+        used = np.unique(F)
+        n = len(V)
+        self._to_sub = np.arange(n)
+        if len(used) < n:
+            from scipy.spatial import cKDTree
+
+            remap = np.full(n, -1, np.int64)
+            remap[used] = np.arange(len(used))
+            near = cKDTree(V[used]).query(V)[1]
+            self._to_sub = np.where(remap >= 0, remap, near)
+            V, F = V[used], remap[F]
+        self.V, self.F = V, F
         self._heat = None
         if method == "heat":
             import potpourri3d as pp3d
 
             self._heat = pp3d.MeshHeatMethodDistanceSolver(V, F)
 
+    def _sub(self, i) -> int:
+        return int(self._to_sub[int(i)])
+
+    def _full(self, d_sub: np.ndarray) -> np.ndarray:
+        return np.asarray(d_sub)[self._to_sub]
+
     def from_vertex(self, i: int) -> np.ndarray:
         """Distances from vertex ``i`` to every vertex, (n,)."""
         if self._heat is not None:
-            return np.asarray(self._heat.compute_distance(int(i)))
+            return self._full(self._heat.compute_distance(self._sub(i)))
         import igl
 
         e = np.array([], dtype=np.int64)
-        return np.asarray(igl.exact_geodesic(self.V, self.F, np.array([int(i)]), e, np.arange(len(self.V)), e))
+        return self._full(igl.exact_geodesic(self.V, self.F, np.array([self._sub(i)]), e, np.arange(len(self.V)), e))
 
     def from_vertices(self, sources) -> np.ndarray:
         """Distance to the nearest of several source vertices, (n,)."""
-        sources = np.unique(np.asarray(sources, np.int64))
+        sub = np.unique(self._to_sub[np.asarray(sources, np.int64)])
         if self._heat is not None:
-            return np.asarray(self._heat.compute_distance_multisource(sources.tolist()))
+            return self._full(self._heat.compute_distance_multisource(sub.tolist()))
         import igl
 
         e = np.array([], dtype=np.int64)
-        return np.asarray(igl.exact_geodesic(self.V, self.F, sources, e, np.arange(len(self.V)), e))
+        return self._full(igl.exact_geodesic(self.V, self.F, sub, e, np.arange(len(self.V)), e))
 
     def between(self, sources: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """``d(sources[i], targets[i])`` for each i, (p,)."""
-        sources = np.asarray(sources, np.int64)
-        targets = np.asarray(targets, np.int64)
+        sources = self._to_sub[np.asarray(sources, np.int64)]
+        targets = self._to_sub[np.asarray(targets, np.int64)]
         out = np.empty(len(sources))
         if self._heat is None:
             import igl

@@ -90,7 +90,8 @@ def _tangent_frames(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit tangent vectors per normal, (n, 3) each."""
     a = np.where(np.abs(N[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
     e1 = np.cross(N, a)
-    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):  # a zero normal gives NaN: callers skip it
+        e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
     return e1, np.cross(N, e1)
 
 
@@ -114,11 +115,15 @@ class OrientationProbe:
 
         rng = np.random.default_rng(seed)
         Vx = np.asarray(mesh_x.V) / np.sqrt(mesh_x.area)
-        centres = farthest_point_sampling(Vx, n_centres)
-        tree = cKDTree(Vx)
+        F = np.asarray(mesh_x.F)
+        edge = float(np.median(np.linalg.norm(Vx[F[:, 0]] - Vx[F[:, 1]], axis=1)))
+        radius = max(radius, 2.5 * edge)  # coarse meshes: enough neighbours for a fit
+        ok = np.flatnonzero(np.linalg.norm(np.asarray(mesh_x.vertex_normals), axis=1) > 0.5)  # on the surface
+        centres = ok[farthest_point_sampling(Vx[ok], n_centres)]
+        tree = cKDTree(Vx[ok])
         nbrs = []
         for c, nb in zip(centres, tree.query_ball_point(Vx[centres], radius)):
-            nb = np.asarray([j for j in nb if j != c], np.int64)
+            nb = np.asarray([j for j in ok[nb] if j != c], np.int64)
             if len(nb) > per_centre:
                 nb = rng.choice(nb, per_centre, replace=False)
             nbrs.append(nb)
@@ -131,6 +136,8 @@ class OrientationProbe:
 
     def score(self, mesh_y, image: np.ndarray) -> float:
         """Mean sign of the Jacobian determinant; ``image[i]`` is the target vertex of ``rows[i]``."""
+        if len(self.centres) == 0:
+            return 0.0
         lookup = dict(zip(self.rows.tolist(), np.asarray(image).tolist()))
         Vy = np.asarray(mesh_y.V) / np.sqrt(mesh_y.area)
         yc = np.array([lookup[c] for c in self.centres.tolist()])
@@ -139,6 +146,8 @@ class OrientationProbe:
         for A, nb, y, a, b in zip(self._A, self.nbrs, yc, f1, f2):
             d = Vy[[lookup[j] for j in nb.tolist()]] - Vy[y]
             B = np.stack([d @ a, d @ b], 1)
+            if not np.all(np.isfinite(B)):
+                continue  # an image without a normal (off the surface the spectrum covers)
             J = np.linalg.lstsq(A, B, rcond=None)[0]
             signs.append(np.sign(np.linalg.det(J)))
         return float(np.mean(signs)) if signs else 0.0

@@ -116,7 +116,7 @@ def read_map(path: str | os.PathLike, n_source: int | None = None, n_target: int
         raise MapFileError(f"line {i + 1}: expected one target vertex index per line", path)
     try:
         p2p = np.array([int(r[0]) for r in rows], dtype=np.int64)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise MapFileError("map entries must be integers", path) from None
     if n_source is not None and n_target is not None:
         p2p = check_map(p2p, n_source, n_target, path)
@@ -173,7 +173,14 @@ def read_landmarks(path: str | os.PathLike) -> Landmarks:
         names.append(" ".join(r[2:]) or f"L{len(pairs)}")
     if not pairs:
         raise LandmarkError("no landmark pairs in the file", path)
-    return Landmarks(np.asarray(pairs, np.int64), tuple(names))
+    return Landmarks(_index_array(pairs, path), tuple(names))
+
+
+def _index_array(pairs, path) -> np.ndarray:
+    try:
+        return np.asarray(pairs, np.int64).reshape(-1, 2)
+    except OverflowError:
+        raise LandmarkError("a vertex index is far too large", path) from None
 
 
 def _landmarks_from_json(raw: bytes, path: Path) -> Landmarks:
@@ -196,7 +203,7 @@ def _landmarks_from_json(raw: bytes, path: Path) -> Landmarks:
             raise LandmarkError(f"pair {i + 1}: needs integer \"source\" and \"target\" vertices", path) from None
         pairs.append((a, b))
         names.append(str(it.get("name") or f"L{i + 1}"))
-    return Landmarks(np.asarray(pairs, np.int64).reshape(-1, 2), tuple(names))
+    return Landmarks(_index_array(pairs, path), tuple(names))
 
 
 def write_landmarks_json(path, pairs, names=None, *, source=None, target=None) -> None:
@@ -233,5 +240,5 @@ def read_pid(path: str | os.PathLike) -> np.ndarray:
     rows = [r for r in _numeric_lines(path, LandmarkError) if r]
     try:
         return np.array([int(float(r[0])) for r in rows], dtype=np.int64)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise LandmarkError("the first column must hold vertex indices", path) from None

@@ -207,9 +207,12 @@ def _parse_off(data: bytes, path) -> tuple[np.ndarray, np.ndarray]:
         raise MeshError(f"truncated: the header announces {nv} vertices, the file has {len(vlines)}", path)
     if len(flines) < nf:
         raise MeshError(f"truncated: the header announces {nf} faces, the file has {len(flines)}", path)
+    if any(len(ln) < 3 for ln in vlines):
+        bad = next(i for i, ln in enumerate(vlines) if len(ln) < 3)
+        raise MeshError(f"vertex {bad}: fewer than 3 coordinates", path)
     try:
         V = np.array([ln[:3] for ln in vlines], dtype=np.float64)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise MeshError("vertex coordinates are not all numbers (or a vertex line has fewer than 3)", path) from None
     if nf == 0:
         return V.reshape(-1, 3), np.zeros((0, 3), np.int64)
@@ -241,10 +244,16 @@ def _read_with_meshio(path: Path, ext: str) -> tuple[np.ndarray, np.ndarray]:
     import meshio
 
     fmt = {".obj": "obj", ".ply": "ply", ".stl": "stl"}[ext]
+    import contextlib
+    import io
+
     try:
-        with warnings.catch_warnings():
+        # meshio prints its complaints and calls sys.exit on some malformed files: keep both in here
+        with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             warnings.simplefilter("ignore")
             m = meshio.read(path, file_format=fmt)
+    except SystemExit:
+        raise MeshError(f"cannot parse as {fmt.upper()}", path) from None
     except Exception as exc:  # meshio raises many types on malformed files; all mean "not readable"
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise MeshError(f"cannot parse as {fmt.upper()}: {msg}", path) from None

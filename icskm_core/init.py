@@ -191,16 +191,23 @@ def _select(results: list[dict], slack: float, confident: float) -> dict:
 
 
 def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
-              distortion_slack: float = 1.5, confident: float = 0.5, max_seeds: int = 2):
+              distortion_slack: float = 1.5, confident: float = 0.5, n_finalists: int = 4, screen_points: int = 4000):
     """Initial map with no landmarks.
 
-    Each candidate sign pattern (:func:`sign_candidates`) gives a diagonal C
-    on ``k0 + 1`` functions; a short coarse-to-fine ICP (to ``k_probe``)
-    refines it.  Among the candidates whose kernel distortion is within
-    ``distortion_slack`` times the lowest (the true map and its intrinsic
-    mirror images are all there), the one that preserves orientation best
-    (:class:`OrientationProbe`) wins: orientation is what separates a map
-    from its mirror image on intrinsically symmetric shapes.
+    1. *Screen* every sign pattern of the first ``k0`` eigenfunctions (2^k0
+       diagonal C's; value distributions are too weak a cue to fix any sign)
+       with a cheap ICP probe against ``screen_points`` random target
+       vertices.
+    2. The ``n_finalists`` best (orientation first, see :func:`_select`) get
+       a full probe: coarse-to-fine ICP to ``k_probe`` against every vertex.
+    3. If no finalist clearly preserves orientation, near-degenerate
+       eigenvalue pairs may have mixed their eigenfunctions by a rotation no
+       sign pattern expresses: their 2 x 2 blocks are tried at multiples of
+       45 degrees.
+
+    Orientation (:class:`OrientationProbe`) is what separates a map from its
+    mirror image on intrinsically symmetric shapes; the kernel distortion
+    ranks the orientation-preserving candidates.
 
     Returns
     -------
@@ -210,37 +217,46 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
     """
     from .icskm import Options, iterate, map_from_C
 
+    rng = np.random.default_rng(seed)
     probe = OrientationProbe(mesh_x, seed=seed)
-    opts = Options(k=min(k_probe, spec_x.k, spec_y.k), iters=probe_iters, samples=1000, k_start=min(k0 + 1, k_probe),
-                   beta=0.1, method="icp", seed=seed)
+    k0 = min(k0, spec_x.k - 1, spec_y.k - 1)
+    kp = min(k_probe, spec_x.k, spec_y.k)
+    full_opts = Options(k=kp, iters=probe_iters, samples=1000, k_start=min(k0 + 1, kp), beta=0.1, method="icp", seed=seed)
+    screen_opts = Options(k=min(20, kp), iters=6, samples=500, k_start=min(k0 + 1, kp, 20), beta=0.1, method="icp", seed=seed)
+    T = np.sort(rng.choice(mesh_y.n_vertices, size=min(screen_points, mesh_y.n_vertices), replace=False))
 
-    def try_C(C0, label):
+    def try_C(C0, label, screen=False):
+        Phi_y = spec_y.evecs[T] if screen else spec_y.evecs
         last = None
-        for last in iterate(spec_x.evecs, spec_y.evecs, spec_x.evals, spec_y.evals, None, opts, C_init=C0):
+        for last in iterate(spec_x.evecs, Phi_y, spec_x.evals, spec_y.evals, None, screen_opts if screen else full_opts, C_init=C0):
             pass
-        image = map_from_C(last.C, spec_x.evecs, spec_y.evecs, rows=probe.rows)
+        image = map_from_C(last.C, spec_x.evecs, Phi_y, rows=probe.rows)
+        if screen:
+            image = T[image]
         return {"signs": np.diag(C0).copy(), "label": label, "orientation": probe.score(mesh_y, image),
                 "distortion": last.distortion, "C": last.C, "C0": C0}
 
-    results = [try_C(np.diag(d), "signs") for d in sign_candidates(spec_x, spec_y, k0)]
+    screened = [try_C(np.diag(np.r_[1.0, d]), "signs", screen=True) for d in itertools.product((1.0, -1.0), repeat=k0)]
+    ranked = sorted(screened, key=lambda r: (r["orientation"] < confident, r["distortion"]))
+    results = [try_C(r["C0"], "signs") for r in ranked[:n_finalists]]
     best = _select(results, distortion_slack, confident)
     if best["orientation"] < confident:
-        # Near-degenerate eigenvalues mix their eigenfunctions by a rotation, which no sign
-        # pattern expresses: try the 2 x 2 blocks of such pairs at multiples of 45 degrees.
         pairs = near_degenerate_pairs(spec_x.evals[: k0 + 1], spec_y.evals[: k0 + 1])
-        seeds = sorted(results, key=lambda r: r["distortion"])[:max_seeds]
-        for r in seeds:
+        n0 = len(results)
+        for r in sorted(results, key=lambda r: r["distortion"])[:2]:
             for i in pairs:
                 for B in _block_options():
                     C0 = r["C0"].copy()
                     C0[i : i + 2, i : i + 2] = B
                     results.append(try_C(C0, f"block {i},{i + 1}"))
         log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
-                 best["orientation"], len(results) - len(seeds), pairs)
-    best = _select(results, distortion_slack, confident)
+                 best["orientation"], len(results) - n0, pairs)
+        best = _select(results, distortion_slack, confident)
     p2p = map_from_C(best["C"], spec_x.evecs, spec_y.evecs)
-    info = {"candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"], "distortion": r["distortion"]} for r in results],
+    info = {"screened": len(screened),
+            "candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"],
+                            "distortion": r["distortion"]} for r in results],
             "chosen": best["signs"].tolist()}
-    log.info("automatic init: %d candidates; chosen %s, orientation %.2f distortion %.3g",
-             len(results), best["label"], best["orientation"], best["distortion"])
+    log.info("automatic init: %d patterns screened, %d probed; chosen %s, orientation %.2f distortion %.3g",
+             len(screened), len(results), best["label"], best["orientation"], best["distortion"])
     return p2p, info

@@ -1,0 +1,70 @@
+"""Issue 4's responsiveness figures: the studio running david0 -> david12 (52k vertices).
+
+A 10 ms QTimer on the GUI thread records the longest gap between its ticks
+while the worker runs (the longest time the GUI thread was blocked), and the
+window records how long each per-iteration update took to render.
+Run under a display (e.g. xvfb-run).
+
+Usage: xvfb-run -a python benchmarks/studio_latency.py [OUT_DIR] [--iters N]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import data_dir, machine, write_json  # noqa: E402
+
+
+def main() -> None:
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    iters = int(sys.argv[sys.argv.index("--iters") + 1]) if "--iters" in sys.argv else 45
+    out = Path(args[0] if args else "bench-out")
+    out.mkdir(parents=True, exist_ok=True)
+    from qtpy import QtCore, QtWidgets
+
+    from app.model import Session
+    from app.window import StudioWindow
+    from icskm_core import PRESETS
+
+    app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
+    d = data_dir() / "tosca" / "meshes"
+    s = Session(options=replace(PRESETS["paper"], iters=iters))
+    s.load("source", d / "david0.off")
+    s.load("target", d / "david12.off")
+    w = StudioWindow(s)
+    w.quiet_dialogs = True
+    w.show()
+    gaps, last = [], [time.perf_counter()]
+
+    def tick():
+        now = time.perf_counter()
+        gaps.append(now - last[0])
+        last[0] = now
+
+    timer = QtCore.QTimer()
+    timer.timeout.connect(tick)
+    done = []
+    w.run_finished.connect(lambda: (done.append(True), app.quit()))
+    t0 = time.perf_counter()
+    QtCore.QTimer.singleShot(100, lambda: (timer.start(10), w.start_run()))
+    app.exec()
+    wall = time.perf_counter() - t0
+    timer.stop()
+    worst = max(gaps) if gaps else float("nan")
+    upd = w.update_seconds
+    res = {"machine": machine(), "iterations": iters, "wall_s": wall, "max_gui_block_ms": 1000 * (worst - 0.010),
+           "p99_gui_block_ms": 1000 * (sorted(gaps)[int(0.99 * (len(gaps) - 1))] - 0.010) if gaps else None,
+           "updates": len(upd), "max_update_ms": 1000 * max(upd) if upd else None,
+           "median_update_ms": 1000 * sorted(upd)[len(upd) // 2] if upd else None, "last_error": w.last_error}
+    print(f"studio david0 -> david12, {iters} iterations, {wall:.0f} s: GUI thread blocked at most "
+          f"{res['max_gui_block_ms']:.0f} ms (99th percentile {res['p99_gui_block_ms']:.0f} ms); "
+          f"{len(upd)} updates, each rendered in at most {res['max_update_ms']:.0f} ms (median {res['median_update_ms']:.0f} ms)")
+    write_json(out / "studio_latency.json", res)
+
+
+if __name__ == "__main__":
+    main()

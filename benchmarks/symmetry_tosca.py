@@ -1,0 +1,71 @@
+"""Issue 5's figures: the symmetry map on the first pose of every TOSCA class and a SCAPE shape.
+
+For each ``landmarks/<class>.sym.info``: % of symmetric landmark pairs sent
+within 0.05 sqrt(area) of their partner (both directions), % of axis
+landmarks sent within 0.05 of themselves, and the time (eigenpairs cached,
+then cold).
+
+Usage: python benchmarks/symmetry_tosca.py [OUT_DIR]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import data_dir, machine, write_json  # noqa: E402
+
+SHAPES = [("tosca", "cat0"), ("tosca", "centaur0"), ("tosca", "david0"), ("tosca", "dog0"), ("tosca", "gorilla1"),
+          ("tosca", "horse0"), ("tosca", "wolf0"), ("scape", "mesh000")]
+
+
+def landmark_scores(data, ds, name, mesh, p2p):
+    import numpy as np
+
+    from icskm_core.bench import Dataset, read_sym_info
+    from icskm_core.geodesic import DistanceSolver
+    from icskm_core.io import read_pid
+
+    dset = Dataset(data / ds)
+    pid = read_pid(dset.landmark_file(name, ".pid"))
+    pairs, axis = read_sym_info(dset.landmark_file(name, ".sym.info"))
+    sol = DistanceSolver(mesh.V, mesh.F)
+    s = np.sqrt(mesh.area)
+    d_pairs = np.r_[sol.between(pid[pairs[:, 1]], p2p[pid[pairs[:, 0]]]), sol.between(pid[pairs[:, 0]], p2p[pid[pairs[:, 1]]])] / s
+    d_axis = sol.between(pid[axis], p2p[pid[axis]]) / s
+    return d_pairs, d_axis
+
+
+def main() -> None:
+    from icskm_core import read_mesh
+    from icskm_core.spectrum import compute_spectrum
+    from icskm_core.symmetry import SYMMETRY_OPTIONS, symmetry_map
+
+    out = Path(sys.argv[1] if len(sys.argv) > 1 else "bench-out")
+    out.mkdir(parents=True, exist_ok=True)
+    data = data_dir()
+    rows = []
+    for ds, name in SHAPES:
+        m = read_mesh(data / ds / "meshes" / f"{name}.off")
+        t = time.perf_counter()
+        compute_spectrum(m, SYMMETRY_OPTIONS.k)
+        t_spec = time.perf_counter() - t
+        t = time.perf_counter()
+        r = symmetry_map(m)
+        t_sym = time.perf_counter() - t
+        dp, da = landmark_scores(data, ds, name, m, r.p2p)
+        row = {"shape": name, "vertices": m.n_vertices, "pairs_within_0.05": float((dp <= 0.05).mean() * 100),
+               "axis_within_0.05": float((da <= 0.05).mean() * 100) if len(da) else None, "n_pairs": len(dp) // 2,
+               "orientation": r.orientation, "seconds_cached": t_sym, "seconds_eigen": t_spec,
+               "pair_errors": dp.round(4).tolist(), "axis_errors": da.round(4).tolist()}
+        rows.append(row)
+        print(f"{name:<10}{m.n_vertices:>7} vertices: pairs {row['pairs_within_0.05']:5.1f} % within 0.05, axis "
+              f"{row['axis_within_0.05'] if row['axis_within_0.05'] is not None else float('nan'):5.1f} %, orientation "
+              f"{r.orientation:+.2f}, {t_sym:.1f} s (eigenpairs cached; computing them took {t_spec:.1f} s)")
+    write_json(out / "symmetry.json", {"machine": machine(), "rows": rows})
+
+
+if __name__ == "__main__":
+    main()

@@ -26,7 +26,7 @@ from typing import Iterator
 import numpy as np
 
 from .kernels import Kernel, normalised_block, parse_kernel
-from .nn import nearest, nearest_both
+from .nn import nearest, nearest_both, nearest_ivf
 
 log = logging.getLogger(__name__)
 
@@ -65,6 +65,17 @@ class Options:
         Half of each sample is drawn on the target and paired with its
         nearest source point under the current C, so that the constraints
         cover both shapes (the source half alone can collapse many-to-one).
+    nn_points : int or None
+        Between iterations, look for the sample's images among this many
+        random target vertices only (drawn once) instead of all of them: the
+        nearest-neighbour step is the cost of an iteration, and the pairs only
+        need to be close, not exact.  The returned C and the dense maps use
+        every vertex.  ``None``: always every vertex (the paper).
+    dense_nn : {"exact", "ivf"}
+        How the dense maps (every vertex) search: exact blocked GEMM, or an
+        inverted file (:func:`~icskm_core.nn.nearest_ivf`), about 5-10 times
+        faster and equal to the exact answer at >= 99.9 % of vertices in
+        ``benchmarks/nn_recall.py``.
     seed : int
         Seeds the sampling; runs are reproducible.
     """
@@ -80,12 +91,18 @@ class Options:
     keep_landmarks: bool = True
     orientation_filter: bool = False
     bidirectional: bool = False
+    nn_points: int | None = None
+    dense_nn: str = "exact"
     seed: int = 0
 
     def __post_init__(self):
         object.__setattr__(self, "kernel", parse_kernel(self.kernel))
         if self.method not in ("icskm", "icp"):
             raise ValueError(f"method must be 'icskm' or 'icp', got {self.method!r}")
+        if self.dense_nn not in ("exact", "ivf"):
+            raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
+        if self.nn_points is not None and (not isinstance(self.nn_points, (int, np.integer)) or self.nn_points < 10):
+            raise ValueError(f"nn_points must be None or an integer >= 10, got {self.nn_points!r}")
         for name, lo in (("k", 2), ("iters", 1), ("samples", 3)):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or v < lo:
@@ -193,18 +210,22 @@ def _orthogonalise(C: np.ndarray) -> np.ndarray:
     return U @ Vt
 
 
-def map_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+def map_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, rows: np.ndarray | None = None, *,
+               method: str = "exact") -> np.ndarray:
     """``argmin_y ||Phi_x[x] - Phi_y[y] @ C||`` for ``x`` in ``rows`` (default all)."""
     k = C.shape[0]
     Z = Phi_y[:, :k] @ C  # (n_y, k)
     Q = Phi_x[:, :k] if rows is None else Phi_x[rows, :k]
-    return nearest(Q, Z)
+    return nearest_ivf(Q, Z) if method == "ivf" else nearest(Q, Z)
 
 
-def maps_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def maps_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, *, method: str = "exact") -> tuple[np.ndarray, np.ndarray]:
     """Both maps from one C: ``p2p_xy`` (n_x,) and ``p2p_yx`` (n_y,)."""
     k = C.shape[0]
-    return nearest_both(Phi_x[:, :k], Phi_y[:, :k] @ C)
+    X, Z = Phi_x[:, :k], Phi_y[:, :k] @ C
+    if method == "ivf":
+        return nearest_ivf(X, Z), nearest_ivf(Z, X)
+    return nearest_both(X, Z)
 
 
 # ---------------------------------------------------------------- orientation
@@ -272,13 +293,13 @@ class IterationState:
     @cached_property
     def p2p_xy(self) -> np.ndarray:
         """Dense map X -> Y from this iteration's C, (n_x,), computed on first use."""
-        p = map_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y)
+        p = map_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y, method=self._problem.dense_nn)
         p.setflags(write=False)
         return p
 
     def maps(self) -> tuple[np.ndarray, np.ndarray]:
         """``(p2p_xy, p2p_yx)`` from this iteration's C (one pass)."""
-        return maps_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y)
+        return maps_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y, method=self._problem.dense_nn)
 
 
 @dataclass(frozen=True)
@@ -292,6 +313,7 @@ class Problem:
     F_x: np.ndarray | None = None
     V_y: np.ndarray | None = None
     N_y: np.ndarray | None = None
+    dense_nn: str = "exact"
 
 
 def iterate(
@@ -349,7 +371,7 @@ def iterate(
     if o.orientation_filter and (F_x is None or V_y is None or N_y is None):
         raise ValueError("the orientation filter needs F_x, V_y and N_y")
     lm = np.zeros((0, 2), np.int64) if landmarks is None else np.asarray(landmarks, np.int64).reshape(-1, 2)
-    problem = Problem(Phi_x, Phi_y, evals_x, evals_y, F_x, V_y, N_y)
+    problem = Problem(Phi_x, Phi_y, evals_x, evals_y, F_x, V_y, N_y, o.dense_nn)
     rng = np.random.default_rng(o.seed)
     m = min(o.samples, n_x)
     t_start = time.perf_counter()
@@ -367,6 +389,10 @@ def iterate(
             S = np.concatenate([lm[:, 0], S])
         return S
 
+    nn_ids, Phi_y_nn = None, Phi_y
+    if o.nn_points is not None and o.nn_points < n_y:
+        nn_ids = np.sort(rng.choice(n_y, size=o.nn_points, replace=False))
+        Phi_y_nn = Phi_y[nn_ids]
     S = draw()
     if p2p_init is None:
         # a sparse stand-in for the dense initial map: images of the first sample only
@@ -421,7 +447,9 @@ def iterate(
         if not last:
             S = draw()
             need = S if not o.orientation_filter else np.unique(np.concatenate([S, F_x[face_of[S]].ravel()]))
-            img = map_from_C(C, Phi_x, Phi_y, rows=need)
+            img = map_from_C(C, Phi_x, Phi_y_nn, rows=need)
+            if nn_ids is not None:
+                img = nn_ids[img]
             lookup = np.empty(n_x, np.int64)
             lookup[need] = img
             Y_S = lookup[S]

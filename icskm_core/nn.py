@@ -75,3 +75,61 @@ def nearest_both(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         best_yx[better] = val[better]
         nn_yx[better] = col[better] + a
     return nn_xy, nn_yx
+
+
+def nearest_ivf(queries: np.ndarray, points: np.ndarray, *, n_lists: int | None = None, n_probe: int = 12,
+                seed: int = 0) -> np.ndarray:
+    """Nearest row of ``points`` for each query, searching an inverted file.
+
+    ``points`` are split into ``n_lists`` cells around random points of their
+    own (the coarse quantiser); each query compares itself exactly with the
+    members of its ``n_probe`` nearest cells only.  Roughly
+    ``n_lists / n_probe`` times fewer flops than :func:`nearest` for large
+    inputs, and approximate: a query whose true neighbour sits in a cell
+    farther than its ``n_probe`` nearest gets the best of those it saw (in
+    this project's embeddings, a neighbour almost as close; see
+    ``benchmarks/nn_recall.py``).
+
+    Returns
+    -------
+    (q,) int64 ndarray
+    """
+    Q, qq = _prep(queries)
+    P, pp = _prep(points)
+    n_p = P.shape[0]
+    n_lists = n_lists or max(1, int(4 * np.sqrt(n_p)))
+    if n_lists * 4 >= n_p or n_probe >= n_lists:
+        return nearest(Q, P)
+    rng = np.random.default_rng(seed)
+    centres = P[np.sort(rng.choice(n_p, n_lists, replace=False))]
+    cell = nearest(P, centres)
+    order = np.argsort(cell, kind="stable")
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(cell, minlength=n_lists))])
+    # the n_probe nearest cells of every query (blocked like `nearest`)
+    cc = np.einsum("ij,ij->i", centres, centres)
+    probes = np.empty((Q.shape[0], n_probe), np.int64)
+    rows = max(1, _BLOCK_BYTES // (4 * n_lists))
+    for a in range(0, Q.shape[0], rows):
+        D = Q[a : a + rows] @ (-2.0 * centres.T)
+        D += cc[None, :]
+        probes[a : a + rows] = np.argpartition(D, n_probe - 1, axis=1)[:, :n_probe]
+    best = np.full(Q.shape[0], np.inf, np.float32)
+    out = np.zeros(Q.shape[0], np.int64)
+    # queries grouped by probed cell: one small exact GEMM per cell
+    flat_q = np.repeat(np.arange(Q.shape[0]), n_probe)
+    flat_c = probes.ravel()
+    by_cell = np.argsort(flat_c, kind="stable")
+    qb = np.concatenate([[0], np.cumsum(np.bincount(flat_c, minlength=n_lists))])
+    for c in range(n_lists):
+        members = order[bounds[c] : bounds[c + 1]]
+        if len(members) == 0 or qb[c] == qb[c + 1]:
+            continue
+        qs = flat_q[by_cell[qb[c] : qb[c + 1]]]
+        D = Q[qs] @ (-2.0 * P[members].T)
+        D += pp[members][None, :]
+        j = np.argmin(D, axis=1)
+        d = D[np.arange(len(qs)), j]
+        better = d < best[qs]
+        best[qs[better]] = d[better]
+        out[qs[better]] = members[j[better]]
+    return out

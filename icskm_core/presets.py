@@ -4,11 +4,13 @@
     Algorithm 1 with the paper's settings (k = 200 fixed, 45 iterations,
     2000 samples, beta = 0.1, GPS).
 ``default``
-    The recipe measured best so far on the TOSCA pairs tried: the same
-    algorithm with a coarse-to-fine schedule for k (10 -> 200) and
-    beta = 1.  On cat0 -> cat6 from 5 ground-truth landmarks it gives
-    53 / 83 / 100 % within 0.025 / 0.05 / 0.1 against the paper recipe's
-    36 / 69 / 97 (measured by ``benchmarks/`` scripts; see BENCHMARKS.md).
+    The recipe measured best on the TOSCA pairs tried: the same algorithm
+    with a coarse-to-fine schedule for k (10 -> 200) and beta = 1.  On
+    cat0 -> cat6 from 5 ground-truth landmarks it gives 53 / 83 / 100 %
+    within 0.025 / 0.05 / 0.1 against the paper recipe's 36 / 69 / 97.
+    For speed, the sample's images between iterations are searched among
+    2000 random target vertices, and the dense maps by an inverted file
+    (both measured not to change the accuracy; see BENCHMARKS.md).
 """
 
 from __future__ import annotations
@@ -19,5 +21,5 @@ __all__ = ["PRESETS"]
 
 PRESETS: dict[str, Options] = {
     "paper": Options(),
-    "default": Options(k_start=10, beta=1.0),
+    "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf"),
 }

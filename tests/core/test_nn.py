@@ -1,0 +1,37 @@
+import numpy as np
+
+from icskm_core.nn import nearest, nearest_both, nearest_ivf
+
+
+def _brute(Q, P):
+    return np.argmin(((Q[:, None, :] - P[None, :, :]) ** 2).sum(-1), axis=1)
+
+
+def test_exact_search_matches_brute_force():
+    rng = np.random.default_rng(0)
+    Q, P = rng.standard_normal((300, 12)), rng.standard_normal((500, 12))
+    np.testing.assert_array_equal(nearest(Q, P), _brute(Q, P))
+    xy, yx = nearest_both(Q, P)
+    np.testing.assert_array_equal(xy, _brute(Q, P))
+    np.testing.assert_array_equal(yx, _brute(P, Q))
+    Q0 = Q.copy()
+    nearest(Q, P)
+    np.testing.assert_array_equal(Q, Q0)  # inputs are not modified
+
+
+def test_inverted_file_search_on_a_surface_like_embedding():
+    # points on a smooth 2-manifold embedded in 40 dimensions, queries near them: like a spectral embedding
+    rng = np.random.default_rng(1)
+    uv = rng.uniform(0, 1, (20000, 2))
+    freqs = rng.integers(1, 6, (40, 2))
+    emb = lambda t: np.cos(2 * np.pi * t @ freqs.T) / np.sqrt(40)  # noqa: E731
+    P = emb(uv)
+    Q = emb(rng.uniform(0, 1, (3000, 2))) + 0.01 * rng.standard_normal((3000, 40))
+    exact = nearest(Q, P)
+    approx = nearest_ivf(Q, P)
+    assert np.mean(approx == exact) > 0.99
+    # where it differs, the neighbour found is nearly as close
+    d = lambda idx: np.linalg.norm(Q - P[idx], axis=1)  # noqa: E731
+    assert np.all(d(approx) <= d(exact) * 1.5 + 1e-9)
+    # small inputs fall back to the exact search
+    np.testing.assert_array_equal(nearest_ivf(Q[:50], P[:100]), nearest(Q[:50], P[:100]))

@@ -26,7 +26,8 @@ def _off_text(V, F):
 def corpus(tmp_path_factory):
     d = tmp_path_factory.mktemp("corpus")
     V, F = icosphere(2)
-    V = V * (1 + 0.2 * V[:, :1] ** 2)  # not a perfect sphere
+    r = 1 + 0.25 * np.sin(3 * V[:, 0] + 1) * np.cos(2 * V[:, 1]) + 0.15 * V[:, 2] ** 3
+    V = V * r[:, None]  # no symmetry: the self-map is the identity
     n = len(V)
     good = d / "good.off"
     write_off(good, V, F)

@@ -1,6 +1,7 @@
 """Make the studio's built-in demo pair (run: python assets/make_demo.py).
 
-A procedural figure (head, two arms, two legs) mirror-symmetric in x, and
+A procedural figure (head with a nose, two arms, two legs) mirror-symmetric
+in x and in nothing else, and
 the same figure re-posed by a near-isometric forward bend, with identical
 vertex order (so the ground truth is the identity), plus demo landmarks.
 """
@@ -24,7 +25,8 @@ def figure(subdivisions: int = 4) -> tuple[np.ndarray, np.ndarray]:
         return height * np.exp(-d2 / width)
     r = (1.0 + lobe(0.0, 1.0, 0.08, 0.5)                             # head
          + lobe(0.85, 0.35, 0.05, 0.9) + lobe(-0.85, 0.35, 0.05, 0.9)  # arms
-         + lobe(0.45, -0.85, 0.05, 1.0) + lobe(-0.45, -0.85, 0.05, 1.0))  # legs
+         + lobe(0.45, -0.85, 0.05, 1.0) + lobe(-0.45, -0.85, 0.05, 1.0)  # legs
+         + 0.35 * np.exp(-(x ** 2 + (y - 0.55) ** 2 + (z - 0.8) ** 2) / 0.03))  # a nose: front and back differ
     V = V * r[:, None] * np.array([1.0, 0.45, 1.3])
     return V, F
 

@@ -253,7 +253,22 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
                  best["orientation"], len(results) - n0, pairs)
         best = _select(results, distortion_slack, confident)
     p2p = map_from_C(best["C"], spec_x.evecs, spec_y.evecs)
-    info = {"screened": len(screened),
+    flipped = False
+    lowest = min(results, key=lambda r: r["distortion"])
+    if lowest is not best and lowest["orientation"] <= -confident and lowest["distortion"] < best["distortion"] / distortion_slack:
+        # The best kernel fit reverses orientation: it is the mirror image of the map wanted.
+        # The target's own intrinsic symmetry turns it around (same distortion, orientation kept).
+        from .symmetry import symmetry_map
+
+        sym = symmetry_map(mesh_y, spectrum=spec_y if spec_y.k >= 100 else None, seed=seed)
+        if sym.orientation <= -confident:
+            p2p_mirror = sym.p2p[map_from_C(lowest["C"], spec_x.evecs, spec_y.evecs)]
+            score = probe.score(mesh_y, p2p_mirror[probe.rows])
+            if score >= confident:
+                p2p, best, flipped = p2p_mirror, lowest, True
+                log.info("automatic init: the best fit was a mirror image (orientation %.2f); turned by the target's "
+                         "symmetry (orientation now %.2f)", lowest["orientation"], score)
+    info = {"screened": len(screened), "mirrored_by_target_symmetry": flipped,
             "candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"],
                             "distortion": r["distortion"]} for r in results],
             "chosen": best["signs"].tolist()}

@@ -107,7 +107,8 @@ Event = Union[SymmetryPhase, IterationState, SymmetryResult]
 
 
 def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectrum | None = None, cache: bool = True,
-                  k0: int = 8, n_samples: int = 256, axis_tol: float = 0.02, seed: int = 0) -> Iterator[Event]:
+                  k0: int = 8, n_samples: int = 256, axis_tol: float = 0.02, seed: int = 0,
+                  max_tries: int = 3) -> Iterator[Event]:
     """Compute the self-map step by step; the last event is a :class:`SymmetryResult`.
 
     Yields :class:`SymmetryPhase` (spectrum, candidates), one
@@ -130,25 +131,51 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     t = time.perf_counter()
     k0 = min(k0, k - 1)
     probe = OrientationProbe(mesh, seed=seed)
+    scale = np.sqrt(mesh.area)
+    V = np.asarray(mesh.V)
+    T = np.sort(np.random.default_rng(seed).choice(mesh.n_vertices, size=min(4000, mesh.n_vertices), replace=False))
+    screen_opts = Options(k=min(20, k), iters=6, samples=500, k_start=min(7, k), beta=0.1, method="icp", seed=seed)
     probe_opts = Options(k=min(30, k), iters=10, samples=1000, k_start=min(k0 + 1, 30), beta=0.1, method="icp", seed=seed)
-    cands = []
-    for d in antisymmetric_candidates(spectrum, k0):
-        last = None
-        for last in iterate(Phi, Phi, lam, lam, None, probe_opts, C_init=np.diag(d)):
-            pass
-        image = map_from_C(last.C, Phi, Phi, rows=probe.rows)
-        moved = float(np.mean(image != probe.rows))
-        cands.append({"signs": d, "orientation": probe.score(mesh, image), "distortion": last.distortion, "moved": moved, "C": last.C})
-    # orientation-reversing and not (nearly) the identity
-    ok = [c for c in cands if c["orientation"] < -0.2 and c["moved"] > 0.5] or [c for c in cands if c["moved"] > 0.5] or cands
-    best = min(ok, key=lambda c: c["distortion"])
-    timings["candidates"] = time.perf_counter() - t
-    yield SymmetryPhase("candidates", f"{len(cands)} sign patterns, chosen {best['signs'].astype(int).tolist()}", timings["candidates"])
 
+    def try_C(C0, screen):
+        Phi_t = Phi[T] if screen else Phi
+        last = None
+        for last in iterate(Phi, Phi_t, lam, lam, None, screen_opts if screen else probe_opts, C_init=C0):
+            pass
+        image = map_from_C(last.C, Phi, Phi_t, rows=probe.rows)
+        if screen:
+            image = T[image]
+        moved = float(np.mean(np.linalg.norm(V[image] - V[probe.rows], axis=1) / scale > 0.05))
+        return {"signs": np.diag(C0).copy(), "orientation": probe.score(mesh, image), "distortion": last.distortion,
+                "moved": moved, "C": last.C, "C0": C0}
+
+    # screen every non-identity sign pattern of the first 6 functions cheaply, probe the best fully
+    screened = [try_C(np.diag(np.r_[1.0, d, np.ones(k0 - 6)] if k0 > 6 else np.r_[1.0, d][: k0 + 1]), True)
+                for d in itertools.product((1.0, -1.0), repeat=min(6, k0)) if min(d) < 0]
+    ranked = sorted(screened, key=lambda c: (not (c["orientation"] < -0.2 and c["moved"] > 0.5), c["distortion"]))
+    cands = [try_C(c["C0"], False) for c in ranked[:4]]
+    cands += [try_C(np.diag(d), False) for d in antisymmetric_candidates(spectrum, k0)]
+    # orientation-reversing and not (nearly) the identity first, then by distortion
+    order = sorted(cands, key=lambda c: (not (c["orientation"] < -0.2 and c["moved"] > 0.5), not c["moved"] > 0.5, c["distortion"]))
+    timings["candidates"] = time.perf_counter() - t
+    yield SymmetryPhase("candidates", f"{len(screened)} sign patterns screened, {len(cands)} probed", timings["candidates"])
+
+    # the identity attracts a self-map: a refinement that drifts there is dropped for the next candidate
     t = time.perf_counter()
-    state = None
-    for state in iterate(Phi, Phi, lam, lam, None, options, C_init=best["C"]):
-        yield state
+    tried = []
+    for best in order[:max_tries]:
+        state = None
+        for state in iterate(Phi, Phi, lam, lam, None, options, C_init=best["C"]):
+            yield state
+        rows_img = map_from_C(np.asarray(state.C), Phi, Phi, rows=probe.rows)
+        o_ = probe.score(mesh, rows_img)
+        moved_ = float(np.mean(np.linalg.norm(V[rows_img] - V[probe.rows], axis=1) / scale > 0.05))
+        tried.append((o_, moved_, state, best))
+        if o_ <= -0.5 and moved_ > 0.5:
+            break
+        log.info("symmetry: refinement from %s ended at orientation %.2f (moved %.2f): next candidate",
+                 best["signs"].astype(int).tolist(), o_, moved_)
+    o_, moved_, state, best = min(tried, key=lambda r: (not (r[0] <= -0.5 and r[1] > 0.5), r[0]))
     timings["refine"] = time.perf_counter() - t
 
     t = time.perf_counter()

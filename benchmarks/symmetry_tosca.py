@@ -50,8 +50,9 @@ def main() -> None:
     for ds, name in SHAPES:
         m = read_mesh(data / ds / "meshes" / f"{name}.off")
         t = time.perf_counter()
-        compute_spectrum(m, SYMMETRY_OPTIONS.k)
+        compute_spectrum(m, SYMMETRY_OPTIONS.k, cache=False)  # cold, for the record
         t_spec = time.perf_counter() - t
+        compute_spectrum(m, SYMMETRY_OPTIONS.k)  # make sure the cache holds it
         t = time.perf_counter()
         r = symmetry_map(m)
         t_sym = time.perf_counter() - t

@@ -133,6 +133,22 @@ def test_bad_file_keeps_session(window, tmp_path):
     assert "out of range" in window.last_error
 
 
+@pytest.mark.parametrize("name, content", [
+    ("empty.off", b""), ("garbage.ply", bytes(range(256)) * 8), ("nan.off", b"OFF\n3 1 0\n0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n"),
+    ("negative.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"), ("tiny.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+])
+def test_bad_inputs_give_a_message_and_keep_the_session(window, tmp_path, name, content):
+    (tmp_path / name).write_bytes(content)
+    before = (window.session.source, window.session.target, window.session.landmarks)
+    for side in ("source", "target"):
+        ok = window.load(side, tmp_path / name)
+        if name == "tiny.off":  # readable; refused when a run needs its spectrum
+            assert ok
+            continue
+        assert not ok and name in window.last_error
+        assert (window.session.source, window.session.target, window.session.landmarks) == before
+
+
 def test_cameras_are_linked_and_unlink(window):
     assert window.view_source.renderer.camera is window.view_target.renderer.camera
     window.link_box.setChecked(False)

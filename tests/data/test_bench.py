@@ -96,3 +96,13 @@ def test_bench_pyfm_zoomout_peer(data, tmp_path):
     job = PairJob(str(ds.root), "wolf0", "wolf1", method="pyfm-zoomout", init="landmarks:5", options={"k": 60})
     r = next(run_bench([job], tmp_path))
     assert r["summary"]["within_0.1"] > 80
+
+
+def test_non_isometric_pair_with_half_the_landmarks(data, tmp_path):
+    """dog -> horse share the animal landmark scheme: half initialise, the other half evaluate."""
+    ds = Dataset.open(data / "tosca")
+    job = PairJob(str(ds.root), "wolf0", "cat0", init="pid-half", options={"k": 40, "iters": 5, "k_start": 10})
+    r = next(run_bench([job], tmp_path))
+    pid = np.loadtxt(data / "tosca/landmarks/wolf.pid", usecols=0)
+    assert r["truth"] == "pid-half" and len(r["errors"]) == len(pid) // 2
+    assert r["summary"]["within_0.25"] > 50  # a sanity floor: a random map scores far lower

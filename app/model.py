@@ -60,6 +60,7 @@ class Frame:
     p2p_xy: np.ndarray
     p2p_yx: np.ndarray
     elapsed: float
+    distortion_map: np.ndarray | None = None  # per target vertex, when there is no ground truth
 
 
 @dataclass
@@ -220,23 +221,34 @@ class Session:
             log.warning("autosave to %s failed: %s", self.autosave_path, exc)
 
     # ------------------------------------------------------------ runs
-    def set_result(self, p2p_xy, p2p_yx, iteration: int, distortion: float, elapsed: float = 0.0) -> None:
+    def set_result(self, p2p_xy, p2p_yx, iteration: int, distortion: float, elapsed: float = 0.0, distortion_map=None) -> None:
         p2p_xy, p2p_yx = np.asarray(p2p_xy), np.asarray(p2p_yx)
         self.p2p_xy, self.p2p_yx = p2p_xy, p2p_yx
         if iteration == 1:
             self.frames = []
-        self.frames.append(Frame(iteration, distortion, p2p_xy, p2p_yx, elapsed))
+        self.frames.append(Frame(iteration, distortion, p2p_xy, p2p_yx, elapsed, distortion_map))
+        self._shown = len(self.frames) - 1
         self._emit("map", iteration)
 
     def show_frame(self, index: int) -> None:
         """Replay a stored iteration."""
         f = self.frames[index]
         self.p2p_xy, self.p2p_yx = f.p2p_xy, f.p2p_yx
+        self._shown = index
         self._emit("history", index)
 
     @property
     def history(self) -> list:
         return [(f.iteration, f.distortion) for f in self.frames]
+
+    _shown: int = -1
+
+    def distortion_per_target_vertex(self) -> np.ndarray | None:
+        """The shown iteration's per-vertex kernel distortion (computed by the
+        worker when there is no ground truth), or None."""
+        if not self.frames or self._shown < 0:
+            return None
+        return self.frames[min(self._shown, len(self.frames) - 1)].distortion_map
 
     def error_per_target_vertex(self) -> np.ndarray | None:
         """``|x(y) - y*| / sqrt(area)`` on the source for each target vertex y, where

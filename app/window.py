@@ -96,6 +96,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._mesh, self._err_mesh, self._actor, self._err_actor = {}, {}, {}, {}
         self._trees = {}
         self._colour_mode = "texture"
+        self._distortion_range = None
         self.setWindowTitle("ICSKM Studio")
         self.resize(1500, 850)
         self.setAcceptDrops(True)
@@ -142,14 +143,18 @@ class StudioWindow(QtWidgets.QMainWindow):
         row = QtWidgets.QGridLayout()
         buttons = [("Delete", self.delete_selected), ("Clear", self._clear_landmarks), ("Undo", self.session_undo),
                    ("Redo", self.session_redo), ("Load...", self._open_landmarks), ("Save...", self._save_landmarks),
-                   ("Mirror", self.mirror_selected)]
+                   ("Mirror", self.mirror_selected), ("Re-pick", None)]
         self.landmark_buttons = {}
         for i, (text, fn) in enumerate(buttons):
             b = QtWidgets.QPushButton(text)
-            b.clicked.connect(fn)
+            if fn is None:
+                b.setCheckable(True)
+            else:
+                b.clicked.connect(fn)
             row.addWidget(b, i // 4, i % 4)
             self.landmark_buttons[text] = b
         self.landmark_buttons["Mirror"].setToolTip("place the symmetric partner of the selected source landmark (needs Symmetry)")
+        self.landmark_buttons["Re-pick"].setToolTip("the next right-click moves the selected landmark on that side")
         v.addLayout(row)
         tabs.addTab(lm, "Landmarks")
 
@@ -303,7 +308,16 @@ class StudioWindow(QtWidgets.QMainWindow):
         if tree is None:
             tree = self._trees[side] = cKDTree(mesh.V)
         v = int(tree.query(np.asarray(point, float))[1])
+        repick = self.landmark_buttons["Re-pick"]
+        row = self._selected_row()
         try:
+            if repick.isChecked() and row is not None:
+                picks = self.session.landmarks.source if side == "source" else self.session.landmarks.target
+                if row >= len(picks):
+                    raise InputError(f"landmark {row + 1} has no {side} vertex to move")
+                self.session.move(side, row, v)
+                repick.setChecked(False)
+                return v
             self.session.pick(side, v)
         except InputError as exc:
             self.show_error(str(exc))
@@ -452,13 +466,14 @@ class StudioWindow(QtWidgets.QMainWindow):
     def _error_title(self, side):
         if side == "source":
             return "d(x, mirror x) / sqrt(area)"
-        return "error / sqrt(area) (Euclidean)" if self.session.ground_truth_known() else "no ground truth"
+        return "error / sqrt(area) (Euclidean)" if self.session.ground_truth_known() else "kernel distortion (no ground truth)"
 
     def set_colour_mode(self, mode: str):
         if mode not in ("texture", "error", "symmetry"):
             raise ValueError(mode)
         if mode == "error" and not self.session.ground_truth_known():
-            self.statusBar().showMessage("no ground truth for these meshes (different vertex counts): the error map is empty")
+            self.statusBar().showMessage("no ground truth for these meshes (different vertex counts): "
+                                         "showing the per-vertex kernel distortion instead")
         if mode != "symmetry" and "target" not in self._actor and self.session.target is not None:
             self._show("target")  # leaving symmetry mode: the target comes back
         self._colour_mode = mode
@@ -483,6 +498,11 @@ class StudioWindow(QtWidgets.QMainWindow):
             return
         if self._colour_mode == "error":
             e = s.error_per_target_vertex()
+            if e is None:
+                e = s.distortion_per_target_vertex()
+                if e is not None and self._distortion_range is None:
+                    self._distortion_range = (0.0, float(np.percentile(e, 99)) or 1.0)  # fixed from the first map on
+                    self._err_actor["target"].mapper.scalar_range = self._distortion_range
             self._err_mesh["target"].point_data["error"][:] = e if e is not None else 0.0
             self._err_mesh["target"].Modified()
         else:
@@ -539,9 +559,20 @@ class StudioWindow(QtWidgets.QMainWindow):
         """Replay the stored iterations into ``folder/frame_NNN.png``; returns the count."""
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
+        names = []
         for i in range(len(self.session.frames)):
             self.session.show_frame(i)
-            self.screenshot(folder / f"frame_{self.session.frames[i].iteration:03d}.png")
+            names.append(folder / f"frame_{self.session.frames[i].iteration:03d}.png")
+            self.screenshot(names[-1])
+        if names:  # and an animated GIF of them
+            from PIL import Image
+
+            from icskm_core.io import atomic_write_bytes
+
+            imgs = [Image.open(p).convert("RGB").quantize(colors=128) for p in names]
+            buf = io.BytesIO()
+            imgs[0].save(buf, format="GIF", save_all=True, append_images=imgs[1:], duration=150, loop=0)
+            atomic_write_bytes(folder / "iterations.gif", buf.getvalue())
         self._arm_replay()
         return len(self.session.frames)
 
@@ -617,14 +648,28 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._busy(True)
         self.status.setText("computing spectra...")
         source, target = s.source, s.target
+        want_distortion = not s.ground_truth_known()
+        self._distortion_range = None
 
         @thread_worker
         def work():
+            from icskm_core.distortion import per_vertex_distortion
+
+            spectra = []
+            anchors = np.random.default_rng(0).choice(target.n_vertices, size=min(300, target.n_vertices), replace=False)
             for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
                 if isinstance(ev, IterationState):
                     p2p_xy, p2p_yx = ev.maps()
-                    yield ("iteration", ev.iteration, ev.n_iterations, ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
+                    dmap = None
+                    if want_distortion and len(spectra) == 2:
+                        sx, sy = spectra
+                        k = ev.k
+                        dmap = per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k],
+                                                     p2p_yx, anchors, opts.kernel)
+                    yield ("iteration", ev.iteration, ev.n_iterations, ev.distortion, p2p_xy, p2p_yx, ev.elapsed, dmap)
                 else:
+                    if ev.name == "spectrum":
+                        spectra.append(ev.payload)
                     yield ("phase", f"{ev.name}: {ev.detail}")
 
         self._launch(work(), self._on_progress, self._on_run_finished)
@@ -646,8 +691,8 @@ class StudioWindow(QtWidgets.QMainWindow):
         if item[0] == "phase":
             self.status.setText(item[1] + "...")
             return
-        _, it, n, dist, p2p_xy, p2p_yx, elapsed = item
-        self.session.set_result(p2p_xy, p2p_yx, it, dist, elapsed)
+        _, it, n, dist, p2p_xy, p2p_yx, elapsed, dmap = item
+        self.session.set_result(p2p_xy, p2p_yx, it, dist, elapsed, dmap)
         self.progress.setValue(it)
         eta = elapsed / it * (n - it)
         self.status.setText(f"iteration {it}/{n}  distortion {dist:.3e}  elapsed {elapsed:.1f}s  ETA {eta:.1f}s")

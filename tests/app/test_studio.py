@@ -104,6 +104,46 @@ def test_landmark_edits_undo_redo_save_load(window, tmp_path):
     assert s.landmarks.name(n0 - 1) == "knee"
 
 
+def test_repick_moves_the_selected_landmark(window):
+    s = window.session
+    window.table.selectRow(1)
+    window.landmark_buttons["Re-pick"].setChecked(True)
+    n = s.landmarks.n_pairs
+    window.pick_point("target", s.target.V[33])
+    assert s.landmarks.n_pairs == n and s.landmarks.target[1] == 33
+    assert not window.landmark_buttons["Re-pick"].isChecked()
+    s.undo()
+    assert s.landmarks.target[1] != 33
+
+
+def test_distortion_map_without_ground_truth(qtbot, tmp_path):
+    import sys
+
+    sys.path.insert(0, str(demo_paths()[0].parent))
+    from make_demo import figure
+
+    from icskm_core.mesh import write_off
+    from icskm_core.shapes import bend
+
+    V, F = figure(3)  # the same figure, another triangulation: no ground truth
+    write_off(tmp_path / "other.off", bend(V, 0.9, axis=2, up=1), F)
+    s = Session()
+    s.load("source", demo_paths()[0])
+    s.load("target", tmp_path / "other.off")
+    s.options = replace(s.options, iters=4, k=30, k_start=10)
+    w = StudioWindow(s)
+    w.quiet_dialogs = True
+    qtbot.addWidget(w)
+    w.show()
+    w.set_colour_mode("error")
+    with qtbot.waitSignal(w.run_finished, timeout=60000):
+        w.start_run()
+    d = w._err_mesh["target"].point_data["error"]
+    assert len(s.frames) == 4 and np.all(np.isfinite(d)) and d.max() > 0
+    np.testing.assert_allclose(d, s.frames[-1].distortion_map)
+    w.close()
+
+
 def test_pid_import_and_bad_landmarks(window, tmp_path):
     (tmp_path / "a.pid").write_text("1 0 0\n2 0 0\n3 0 0\n")
     (tmp_path / "b.pid").write_text("1 0 0\n2 0 0\n3 0 0\n")
@@ -181,6 +221,10 @@ def test_frames_export(window, qtbot, tmp_path):
     assert sorted(p.name for p in window.frames_dir.iterdir()) == [f"frame_{i:03d}.png" for i in range(1, 7)]
     n = window.export_frames(tmp_path / "replay")
     assert n == 6 and len(list((tmp_path / "replay").glob("*.png"))) == 6
+    from PIL import Image
+
+    with Image.open(tmp_path / "replay" / "iterations.gif") as gif:
+        assert gif.n_frames == 6
 
 
 def test_symmetry_mode_and_mirror_landmark(window, qtbot):

@@ -125,3 +125,18 @@ def test_iterate_checks_its_inputs(sphere_pair):
         next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, np.arange(5), Options(k=10)))
     with pytest.raises(ValueError, match="orientation"):
         next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, np.arange(X.n_vertices), Options(k=10, orientation_filter=True)))
+
+
+def test_per_vertex_distortion_is_zero_for_the_true_map_and_finds_a_bad_region(blob):
+    from icskm_core.distortion import per_vertex_distortion
+
+    X, _, sx, _ = blob
+    ident = np.arange(X.n_vertices)
+    anchors = np.arange(0, X.n_vertices, 7)
+    d_self = per_vertex_distortion(sx.evecs, sx.evecs, sx.evals, sx.evals, ident, anchors)
+    assert np.allclose(d_self, 0, atol=1e-20)
+    bad = ident.copy()
+    region = np.flatnonzero(X.V[:, 0] > 0.6)
+    bad[region] = np.random.default_rng(0).permutation(region)  # scramble one cap
+    d_bad = per_vertex_distortion(sx.evecs, sx.evecs, sx.evals, sx.evals, bad, anchors)
+    assert np.median(d_bad[region]) > 10 * np.median(d_bad[np.setdiff1d(ident, region)]) + 1e-12

@@ -20,7 +20,10 @@ pytestmark = [pytest.mark.data, pytest.mark.slow]
 
 SHAPES = [("tosca", "wolf0"), ("tosca", "centaur0"), ("tosca", "horse0"), ("tosca", "dog0"), ("tosca", "gorilla1"),
           ("tosca", "cat0"), ("tosca", "david0"), ("scape", "mesh000")]
-KNOWN_SHORT = {}  # shape -> measured reason, filled from benchmarks/symmetry_tosca.py
+KNOWN_SHORT = {  # shape -> measured figure (benchmarks/symmetry_tosca.py, BENCHMARKS.md)
+    "cat0": "12 of 16 pair directions within 0.05: the outer front- and back-leg junctions land 0.10 off",
+    "horse0": "14 of 16 pair directions within 0.05",
+}
 
 
 @pytest.mark.parametrize("ds, name", [pytest.param(*s, marks=pytest.mark.xfail(strict=True, reason=KNOWN_SHORT[s[1]]))

@@ -654,12 +654,16 @@ class StudioWindow(QtWidgets.QMainWindow):
         @thread_worker
         def work():
             from icskm_core.distortion import per_vertex_distortion
+            from icskm_core.icskm import maps_from_C
 
             spectra = []
             anchors = np.random.default_rng(0).choice(target.n_vertices, size=min(300, target.n_vertices), replace=False)
             for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
                 if isinstance(ev, IterationState):
-                    p2p_xy, p2p_yx = ev.maps()
+                    if len(spectra) == 2:  # the display needs every iteration's dense maps: the fast search
+                        p2p_xy, p2p_yx = maps_from_C(np.asarray(ev.C), spectra[0].evecs, spectra[1].evecs, method="ivf")
+                    else:
+                        p2p_xy, p2p_yx = ev.maps()
                     dmap = None
                     if want_distortion and len(spectra) == 2:
                         sx, sy = spectra

@@ -15,8 +15,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import data_dir, machine, write_json  # noqa: E402
 
-PAIRS = [("wolf0", "wolf1"), ("centaur0", "centaur5"), ("horse0", "horse10"), ("dog0", "dog6"),
-         ("gorilla14", "gorilla8"), ("cat0", "cat6"), ("david0", "david12")]
+PAIRS = [("wolf0", "wolf1"), ("centaur0", "centaur5"), ("horse0", "horse10"),
+         ("cat0", "cat6"), ("david0", "david12")]
 
 
 def main() -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import data_dir, machine, write_json  # noqa: E402
 
-PAIRS = [("wolf0", "wolf1"), ("centaur0", "centaur5"), ("horse0", "horse10"),
+PAIRS = [("wolf0", "wolf1"), ("horse0", "horse10"),
          ("cat0", "cat6"), ("david0", "david12")]
 
 

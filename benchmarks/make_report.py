@@ -19,13 +19,11 @@ from _common import ROOT, data_dir, machine  # noqa: E402
 
 RUNS = [
     ("tosca_auto", "ICSKM (automatic init)"),
-    ("tosca_lm5", "ICSKM (5 ground-truth landmarks)"),
-    ("tosca_icp", "ICP baseline (automatic init)"),
-    ("tosca_pyfm", "pyFM ZoomOut (same 5 landmarks)"),
-    ("tosca_lm5_subset", "ICSKM (5 landmarks), 7-pair subset"),
-    ("tosca_pyfm_subset", "pyFM ZoomOut (5 landmarks), 7-pair subset"),
-    ("tosca_icp_subset", "ICP baseline (auto), 7-pair subset"),
-    ("tosca_auto_subset", "ICSKM (auto), 7-pair subset"),
+    ("tosca_auto_subset", "ICSKM (automatic init), 7-pair subset"),
+    ("tosca_icp_subset", "ICP baseline (automatic init), 7-pair subset"),
+    ("tosca_lm5_subset", "ICSKM (5 ground-truth landmarks), 7-pair subset"),
+    ("tosca_lm5_subset3", "ICSKM (5 ground-truth landmarks), 3 pairs: cat0-6, centaur0-5, dog0-6"),
+    ("tosca_pyfm_subset3", "pyFM ZoomOut (the same 5 landmarks), the same 3 pairs"),
     ("scape_auto", "ICSKM on SCAPE (automatic init)"),
 ]
 PAPER = {"ICSKM (paper, Table II)": (82.5, 95.9, 99.5, 99.9), "Functional maps + Blended (paper)": (69.5, 88.7, 96.4, 98.5),
@@ -53,16 +51,18 @@ def main() -> None:
 
     pub_all = published_errors(data_dir() / "published/blended/tosca")
     L += ["## TOSCA: % of samples within each error", "",
-          "| method | 0.025 | 0.05 | 0.1 | 0.15 | mean | pairs, time |", "|---|---|---|---|---|---|---|"]
+          "| method | 0.025 | 0.05 | 0.1 | 0.15 | mean | pairs, seconds per pair |", "|---|---|---|---|---|---|---|"]
+    subset_blended = {}
     for name, key in ((n, k) for k, n in RUNS if k.startswith("tosca")):
         p = bench / key / "summary.json"
         if p.exists():
             s = json.loads(p.read_text())
             secs = s["seconds_per_phase"].get("total", 0.0)
-            L.append(_row(name, s["pooled"], f"{s['pairs']} pairs, {secs / max(1, s['pairs']):.0f} s/pair"))
+            L.append(_row(name, s["pooled"], f"{s['pairs']} pairs, {secs / max(1, s['pairs']):.0f} s"))
             if s.get("published_blended") and s["pairs"] < 45:
-                L.append(_row(f"&nbsp;&nbsp;Blended (published) on the same {s['published_blended']['pairs']} pairs",
-                              s["published_blended"]))
+                subset_blended[s["pairs"]] = s["published_blended"]
+    for n, b in sorted(subset_blended.items(), reverse=True):
+        L.append(_row(f"Blended (published files, the same {n}-pair subset)", b))
     tosca = bench / "tosca_auto" / "summary.json"
     if tosca.exists():
         s = json.loads(tosca.read_text())
@@ -71,6 +71,16 @@ def main() -> None:
     L.append(_row(f"Blended (published files, all {len(pub_all)} TOSCA pairs, `Stats`)", summarise(np.concatenate(list(pub_all.values())))))
     for name, v in PAPER.items():
         L.append(f"| {name} | " + " | ".join(f"{x:.1f}" for x in v) + " | | as printed |")
+    L += ["", "The 7-pair subset is the first pair of each class in `pairs.txt` (`benchmarks/pairs_tosca_subset.txt`). "
+          "Seconds per pair are one process's time (the full run used `--jobs 2`). "
+          "The pyFM run was stopped after 3 of the 7 pairs for time (about 2-6 minutes per pair here, most of it in its own "
+          "eigen-decomposition), so the landmark comparison is on those 3 pairs."]
+    log = bench / "tosca_auto.log"
+    if log.exists():
+        for line in log.read_text().splitlines():
+            if "Elapsed (wall clock)" in line:
+                L.append(f"The 45-pair run took {line.rsplit(' ', 1)[1]} wall (GNU time, [h:]mm:ss) with `--jobs 2`, most spectra "
+                         "already in the cache from earlier runs.")
     L.append("")
     for key, name in RUNS:
         png = bench / key / "curve.png"
@@ -78,6 +88,9 @@ def main() -> None:
             shutil.copy(png, docs / f"curve_{key}.png")
     if (docs / "curve_tosca_auto.png").exists():
         L += ["![TOSCA cumulative curves](docs/curve_tosca_auto.png)", ""]
+    more = [f"[{name}](docs/curve_{key}.png)" for key, name in RUNS[1:] if (docs / f"curve_{key}.png").exists()]
+    if more:
+        L += ["Curves of the other runs: " + ", ".join(more) + ".", ""]
     if tosca.exists():
         rows = [ln.split(",") for ln in (bench / "tosca_auto" / "per_pair.csv").read_text().splitlines()]
         head, body = rows[0], rows[1:]
@@ -116,7 +129,7 @@ def main() -> None:
               "| | wall | peak memory | phases (s) |", "|---|---|---|---|"]
         for lab in ("cold", "cached"):
             ph = ", ".join(f"{k} {v:.1f}" for k, v in t[lab]["phases_s"].items())
-            L.append(f"| `icskm match`, {lab} cache | {t[lab]['wall_s']:.1f} s | {t[lab]['peak_rss_gb']:.2f} GB | {ph} |")
+            L.append(f"| `icskm match`, {'no cache' if lab == 'cold' else 'eigenpairs cached'} | {t[lab]['wall_s']:.1f} s | {t[lab]['peak_rss_gb']:.2f} GB | {ph} |")
         L += ["", f"Eigenpairs (k = 200) of david0: ours {e['ours_s']:.1f} s, plain `eigsh(sigma=...)` {e['plain_eigsh_s']:.1f} s "
               f"({e['speedup']:.2f}x); eigenvalues agree to {e['max_rel_eigenvalue_diff']:.1e}.", ""]
 
@@ -139,7 +152,13 @@ def main() -> None:
         L += ["## Studio responsiveness (david0 -> david12)", "",
               f"{t['iterations']} iterations in {t['wall_s']:.0f} s: the GUI thread was blocked at most {t['max_gui_block_ms']:.0f} ms "
               f"(99th percentile {t['p99_gui_block_ms']:.0f} ms); each of the {t['updates']} per-iteration updates rendered in at most "
-              f"{t['max_update_ms']:.0f} ms (median {t['median_update_ms']:.0f} ms).", ""]
+              f"{t['max_update_ms']:.0f} ms (median {t['median_update_ms']:.0f} ms). The targets are 100 ms and 50 ms: "
+              "**not met** here. The views are drawn by Mesa's software rasteriser under Xvfb (no GPU on this machine); "
+              "the render of the 52k-vertex target view is most of each block.", ""]
+
+    p = bench / "nn_recall.txt"
+    if p.exists():
+        L += ["## Inverted-file search against the exact nearest neighbour", "", "```", p.read_text().strip(), "```", ""]
 
     p = bench / "large_mesh.json"
     if p.exists():

@@ -98,6 +98,20 @@ def main() -> None:
         worst = sorted(body, key=lambda r: float(r[i05]))[:8]
         L += ["Weakest pairs (ICSKM, automatic init):", "", "| pair | 0.025 | 0.05 | 0.1 |", "|---|---|---|---|"]
         L += [f"| {r[0]} -> {r[1]} | {r[i25]} | {r[i05]} | {r[i10]} |" for r in worst]
+        paper = PAPER["ICSKM (paper, Table II)"]
+        got = [s["pooled"][f"within_{t:g}"] for t in T]
+        L += ["", "### Where this falls short of the paper, and why", "",
+              "Short of the paper's Table II by " + " / ".join(f"{p - g:.1f}" for p, g in zip(paper, got))
+              + " points at 0.025 / 0.05 / 0.1 / 0.15.", "",
+              "- Most of the shortfall at 0.1 and 0.15 comes from a few pairs whose *initial* map is wrong, not from the "
+              "refinement: the automatic initialisation (sign patterns of the first six eigenfunctions, an orientation "
+              "probe, kernel distortion) picks a candidate that fits the first functions and keeps orientation yet is "
+              "wrong almost everywhere on the two gorilla pairs above (and on four of the ten SCAPE pairs: the "
+              "humanoids). Those two pairs alone are 4.4 % of all samples.",
+              "- The cat class is weak at 0.025 / 0.05: one region (typically a pair of legs) is swapped in the initial "
+              "map and the refinement does not recover it.",
+              "- From 5 ground-truth landmarks, pyFM's descriptor-based functional map is a much better start than our "
+              "geodesic trilateration (the landmark rows above).", ""]
         L.append("")
 
     p = bench / "scape_auto" / "summary.json"
@@ -139,6 +153,7 @@ def main() -> None:
         L += ["## Intrinsic symmetry (self-maps)", "",
               "Symmetric landmark pairs of `<class>.sym.info` sent within 0.05 sqrt(area) of their partner (both directions), "
               "axis landmarks within 0.05 of themselves.", "",
+              "Times were measured while a single-threaded diagnostic job shared the machine: upper bounds.", "",
               "| shape | vertices | pairs within 0.05 | axis within 0.05 | orientation | seconds (eigenpairs cached) |", "|---|---|---|---|---|---|"]
         for r in t["rows"]:
             ax = "n/a" if r["axis_within_0.05"] is None else f"{r['axis_within_0.05']:.0f} %"
@@ -166,7 +181,8 @@ def main() -> None:
         L += ["## A 200k-vertex mesh", "",
               f"david0 -> david12 subdivided once ({t['vertices']} vertices), `icskm match --k 100`: {t['wall_s']:.0f} s wall, "
               f"peak memory {t['peak_rss_gb']:.2f} GB (" + ", ".join(f"{k} {v:.0f} s" for k, v in t["phases_s"].items())
-              + f"); {t['accuracy']['within_0.05']:.1f} % within 0.05.", ""]
+              + f"); {t['accuracy']['within_0.05']:.1f} % within 0.05. The test suite ran beside it for most of the run, "
+              "so the time is an upper bound; the memory figure is the process's own peak.", ""]
     (ROOT / "BENCHMARKS.md").write_text("\n".join(L) + "\n")
     print(f"wrote {ROOT / 'BENCHMARKS.md'}")
 

@@ -22,8 +22,7 @@ RUNS = [
     ("tosca_auto_subset", "ICSKM (automatic init), 7-pair subset"),
     ("tosca_icp_subset", "ICP baseline (automatic init), 7-pair subset"),
     ("tosca_lm5_subset", "ICSKM (5 ground-truth landmarks), 7-pair subset"),
-    ("tosca_lm5_subset3", "ICSKM (5 ground-truth landmarks), 3 pairs: cat0-6, centaur0-5, dog0-6"),
-    ("tosca_pyfm_subset3", "pyFM ZoomOut (the same 5 landmarks), the same 3 pairs"),
+    ("tosca_pyfm_subset", "pyFM ZoomOut (the same 5 landmarks), 7-pair subset"),
     ("scape_auto", "ICSKM on SCAPE (automatic init)"),
 ]
 PAPER = {"ICSKM (paper, Table II)": (82.5, 95.9, 99.5, 99.9), "Functional maps + Blended (paper)": (69.5, 88.7, 96.4, 98.5),
@@ -72,9 +71,8 @@ def main() -> None:
     for name, v in PAPER.items():
         L.append(f"| {name} | " + " | ".join(f"{x:.1f}" for x in v) + " | | as printed |")
     L += ["", "The 7-pair subset is the first pair of each class in `pairs.txt` (`benchmarks/pairs_tosca_subset.txt`). "
-          "Seconds per pair are one process's time (the full run used `--jobs 2`). "
-          "The pyFM run was stopped after 3 of the 7 pairs for time (about 2-6 minutes per pair here, most of it in its own "
-          "eigen-decomposition), so the landmark comparison is on those 3 pairs."]
+          "Seconds per pair are one process's time (the full run used `--jobs 2`); pyFM spends most of its time in its "
+          "own eigen-decomposition."]
     log = bench / "tosca_auto.log"
     if log.exists():
         for line in log.read_text().splitlines():

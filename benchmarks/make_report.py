@@ -71,8 +71,8 @@ def main() -> None:
     for name, v in PAPER.items():
         L.append(f"| {name} | " + " | ".join(f"{x:.1f}" for x in v) + " | | as printed |")
     L += ["", "The 7-pair subset is the first pair of each class in `pairs.txt` (`benchmarks/pairs_tosca_subset.txt`). "
-          "Seconds per pair are one process's time (the full run used `--jobs 2`); pyFM spends most of its time in its "
-          "own eigen-decomposition."]
+          "Seconds per pair are one process's time (the full run used `--jobs 2`); pyFM computes its own "
+          "eigen-decomposition (no cache), and three of its pairs ran beside other jobs."]
     log = bench / "tosca_auto.log"
     if log.exists():
         for line in log.read_text().splitlines():

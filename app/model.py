@@ -156,20 +156,17 @@ class Session:
         self._set_landmarks(Landmarks())
 
     def undo(self) -> bool:
-        if not self._undo:
-            return False
-        self._redo.append(self.landmarks)
-        self.landmarks = self._undo.pop()
-        self.dirty = True
-        self._autosave()
-        self._emit("landmarks")
-        return True
+        return self._step(self._undo, self._redo)
 
     def redo(self) -> bool:
-        if not self._redo:
+        return self._step(self._redo, self._undo)
+
+    def _step(self, back: list, forward: list) -> bool:
+        """Restore the last state of ``back``, keeping the current one on ``forward``."""
+        if not back:
             return False
-        self._undo.append(self.landmarks)
-        self.landmarks = self._redo.pop()
+        forward.append(self.landmarks)
+        self.landmarks = back.pop()
         self.dirty = True
         self._autosave()
         self._emit("landmarks")

@@ -31,13 +31,10 @@ class DistanceSolver:
         # geometry-central refuses unreferenced vertices, and zero-area or repeated faces
         # carry no metric: solve on the clean surface, let the other vertices take their
         # nearest surface vertex's distances (vertex numbering is unchanged for callers)
-        ext = max(float(np.ptp(V, axis=0).max()), 1e-300)
-        dbl = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
-        _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
-        keep = np.zeros(len(F), bool)
-        keep[first] = True
-        keep &= dbl > 1e-14 * ext * ext
-        F = F[keep]
+        from .validation import face_defects
+
+        degenerate, duplicate, _ = face_defects(V, F)
+        F = F[~(degenerate | duplicate)]
         used = np.unique(F)
         n = len(V)
         self._to_sub = np.arange(n)

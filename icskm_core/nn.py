@@ -109,8 +109,9 @@ def nearest_ivf(queries: np.ndarray, points: np.ndarray, *, n_lists: int | None 
     cc = np.einsum("ij,ij->i", centres, centres)
     probes = np.empty((Q.shape[0], n_probe), np.int64)
     rows = max(1, _BLOCK_BYTES // (4 * n_lists))
+    centres_t = -2.0 * centres.T
     for a in range(0, Q.shape[0], rows):
-        D = Q[a : a + rows] @ (-2.0 * centres.T)
+        D = Q[a : a + rows] @ centres_t
         D += cc[None, :]
         probes[a : a + rows] = np.argpartition(D, n_probe - 1, axis=1)[:, :n_probe]
     best = np.full(Q.shape[0], np.inf, np.float32)

@@ -281,21 +281,19 @@ def working_set(mesh) -> tuple[np.ndarray, np.ndarray]:
     """
     from scipy.sparse.csgraph import connected_components
 
+    from .validation import face_defects
+
     V, F = np.asarray(mesh.V), np.asarray(mesh.F)
-    dbl = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
-    ext = max(float(np.ptp(V, axis=0).max()), 1e-300)
-    good = (dbl > 1e-14 * ext * ext) & (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 0] != F[:, 2])
-    _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
-    unique = np.zeros(len(F), bool)
-    unique[first] = True
-    F = F[good & unique]
+    degenerate, duplicate, dbl = face_defects(V, F)
+    good = ~(degenerate | duplicate)
+    F, dbl = F[good], dbl[good]
     n = len(V)
     e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]]])
     adj = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
     n_comp, label = connected_components(adj, directed=False)
     if n_comp > 1 or len(F) < len(mesh.F):
         face_label = label[F[:, 0]]
-        area = np.bincount(face_label, weights=dbl[good & unique], minlength=n_comp)
+        area = np.bincount(face_label, weights=dbl, minlength=n_comp)
         main = int(np.argmax(area))
         F = F[face_label == main]
         if n_comp > 1 and np.count_nonzero(area) > 1:

@@ -92,6 +92,25 @@ def check_vertices_faces(V, F, path=None) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(V), np.ascontiguousarray(F)
 
 
+def face_defects(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-face defects: ``(degenerate, duplicate, doubled_area)``, each (m,).
+
+    ``degenerate``: a repeated corner or zero area (relative to the mesh's
+    extent); ``duplicate``: the same three vertices as an earlier face.
+    """
+    F = np.asarray(F)
+    e1 = V[F[:, 1]] - V[F[:, 0]]
+    e2 = V[F[:, 2]] - V[F[:, 0]]
+    dbl_area = np.linalg.norm(np.cross(e1, e2), axis=1)
+    scale = max(float(np.ptp(V, axis=0).max()), 1e-300)
+    repeated = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2])
+    degenerate = repeated | (dbl_area <= 1e-14 * scale * scale)
+    _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+    duplicate = np.ones(len(F), bool)
+    duplicate[first] = False
+    return degenerate, duplicate, dbl_area
+
+
 def inspect_topology(V: np.ndarray, F: np.ndarray) -> MeshReport:
     """Find the defects that leave a mesh usable but may spoil a result.
 
@@ -115,19 +134,12 @@ def inspect_topology(V: np.ndarray, F: np.ndarray) -> MeshReport:
     if rep.n_unreferenced:
         rep.warnings.append(f"{rep.n_unreferenced} vertices are not used by any face (kept, so vertex order is unchanged)")
 
-    repeated = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2])
-    e1 = V[F[:, 1]] - V[F[:, 0]]
-    e2 = V[F[:, 2]] - V[F[:, 0]]
-    dbl_area = np.linalg.norm(np.cross(e1, e2), axis=1)
-    scale = max(float(np.ptp(V, axis=0).max()), 1e-300)
-    degenerate = repeated | (dbl_area <= 1e-14 * scale * scale)
+    degenerate, duplicate, _ = face_defects(V, F)
     rep.n_degenerate_faces = int(degenerate.sum())
     if rep.n_degenerate_faces:
         rep.warnings.append(f"{rep.n_degenerate_faces} faces have zero area")
 
-    key = np.sort(F, axis=1)
-    _, counts = np.unique(key, axis=0, return_counts=True)
-    rep.n_duplicate_faces = int((counts - 1).sum())
+    rep.n_duplicate_faces = int(duplicate.sum())
     if rep.n_duplicate_faces:
         rep.warnings.append(f"{rep.n_duplicate_faces} faces are duplicates of other faces")
 

@@ -7,6 +7,8 @@ import os
 import platform
 import resource
 import subprocess
+import threading
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,17 +40,44 @@ def peak_rss_gb(children: bool = False) -> float:
 
 
 def timed_command(argv: list[str], env=None) -> dict:
-    """Run a command under /usr/bin/time -v: wall seconds and peak memory of the process."""
-    out = subprocess.run(["/usr/bin/time", "-v", *argv], capture_output=True, text=True, env=env)
-    info = {"returncode": out.returncode, "stderr_tail": out.stderr.strip().splitlines()[-30:]}
-    for line in out.stderr.splitlines():
-        line = line.strip()
-        if line.startswith("Elapsed (wall clock) time"):
-            t = line.rsplit(" ", 1)[1].split(":")
-            info["wall_s"] = sum(float(x) * 60 ** i for i, x in enumerate(reversed(t)))
-        elif line.startswith("Maximum resident set size"):
-            info["peak_rss_gb"] = int(line.rsplit(" ", 1)[1]) / 2**20
-    return info
+    """Run a command: wall seconds and peak memory of its whole process tree.
+
+    Memory is sampled every 20 ms (psutil) as the sum of the resident sets of
+    the process and all its descendants, so worker processes (the parallel
+    eigen-solves) count together, not as the largest of them.
+    """
+    import psutil
+
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    root = psutil.Process(proc.pid)
+    peak = 0
+    stop = threading.Event()
+
+    def sample():
+        nonlocal peak
+        while not stop.is_set():
+            try:
+                procs = [root] + root.children(recursive=True)
+                rss = 0
+                for p in procs:
+                    try:
+                        rss += p.memory_info().rss
+                    except psutil.Error:
+                        pass
+                peak = max(peak, rss)
+            except psutil.Error:
+                pass
+            stop.wait(0.02)
+
+    th = threading.Thread(target=sample, daemon=True)
+    th.start()
+    out, err = proc.communicate()
+    wall = time.perf_counter() - t0
+    stop.set()
+    th.join()
+    return {"returncode": proc.returncode, "stderr_tail": err.strip().splitlines()[-30:], "wall_s": wall,
+            "peak_rss_gb": peak / 2**30}
 
 
 def write_json(path, obj) -> None:

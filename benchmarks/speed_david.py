@@ -2,7 +2,8 @@
 
 Prints and writes ``OUT/speed_david.json``:
 - the whole ``icskm match`` command, cold cache and with cached eigenpairs
-  (wall time and peak memory of the process, via /usr/bin/time -v);
+  (wall time and peak memory of the process tree), and with ``--preset
+  accurate`` (cached);
 - eigen-decomposition of david0: ours against a plain
   ``scipy.sparse.linalg.eigsh(L, 200, M, sigma=...)`` in the same run.
 
@@ -30,8 +31,8 @@ def main() -> None:
         env = dict(os.environ, ICSKM_CACHE_DIR=cache)
         cmd = [sys.executable, "-m", "icskm_core.cli", "match", str(d / "david0.off"), str(d / "david12.off"),
                "-o", str(out / "david0_david12.map"), "--report", str(out / "david0_david12.report.json"), "-q"]
-        for label in ("cold", "cached"):
-            r = timed_command(cmd, env)
+        for label, extra in (("cold", []), ("cached", []), ("cached_accurate", ["--preset", "accurate"])):
+            r = timed_command(cmd + extra, env)
             if r["returncode"] != 0:
                 raise SystemExit("\n".join(r["stderr_tail"]))
             import json

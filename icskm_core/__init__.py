@@ -17,11 +17,11 @@ from .kernels import Kernel, parse_kernel
 from .mesh import Mesh, read_mesh
 from .pipeline import MatchResult, Phase, match, match_iter
 from .presets import PRESETS
-from .spectrum import Spectrum, compute_spectrum
+from .spectrum import Spectrum, compute_spectra, compute_spectrum
 
 __all__ = [
     "InputError", "MeshError", "LandmarkError", "MapFileError",
-    "Mesh", "read_mesh", "Spectrum", "compute_spectrum", "Kernel", "parse_kernel",
+    "Mesh", "read_mesh", "Spectrum", "compute_spectrum", "compute_spectra", "Kernel", "parse_kernel",
     "Options", "PRESETS", "IterationState", "iterate", "run",
     "Phase", "MatchResult", "match", "match_iter",
 ]

@@ -228,7 +228,11 @@ def run_pair(job: PairJob) -> dict:
         if job.method == "icp":
             opts = replace(opts, method="icp")
         t = time.perf_counter()
-        res = match(X, Y, opts, landmarks=pairs, init="auto" if kind == "auto" else "landmarks", cache=job.cache)
+        import multiprocessing
+
+        # in a --jobs/--dask worker the pairs already share the cores: no spectrum processes of its own
+        res = match(X, Y, opts, landmarks=pairs, init="auto" if kind == "auto" else "landmarks", cache=job.cache,
+                    parallel=multiprocessing.parent_process() is None, inverse=False)
         p2p = res.p2p_xy
         timings.update({k: v for k, v in res.timings.items() if k != "total"})
         timings["match"] = time.perf_counter() - t

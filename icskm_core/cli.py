@@ -41,6 +41,16 @@ def _positive_int(s):
     return v
 
 
+def _nonneg_int(s):
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {s!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {s!r}")
+    return v
+
+
 def _nonneg_float(s):
     try:
         v = float(s)
@@ -56,7 +66,8 @@ def _add_algorithm_args(p):
 
     g = p.add_argument_group("algorithm (defaults: the chosen --preset)")
     g.add_argument("--preset", choices=sorted(PRESETS), default="default",
-                   help="'paper': Algorithm 1 with the paper's settings; 'default': the measured best recipe (see BENCHMARKS.md)")
+                   help="'paper': Algorithm 1 with the paper's settings; 'default': the measured best recipe; "
+                        "'accurate': default plus the bijective refinement (slower; see BENCHMARKS.md)")
     g.add_argument("--k", type=_positive_int, help="eigenfunctions (paper: 200)")
     g.add_argument("--iters", type=_positive_int, help="iterations (paper: 45)")
     g.add_argument("--samples", type=_positive_int, help="sample points per iteration (paper: 2000)")
@@ -66,6 +77,7 @@ def _add_algorithm_args(p):
     g.add_argument("--k-start", type=_positive_int, help="coarse-to-fine: first k (omit for fixed k)")
     g.add_argument("--fixed-k", action="store_true", help="no coarse-to-fine schedule")
     g.add_argument("--orientation-filter", action="store_true", default=None, help="drop sample pairs whose triangles flip")
+    g.add_argument("--polish", type=_nonneg_int, help="iterations of bijective refinement of the final maps (0: none)")
     g.add_argument("--seed", type=int, help="random seed (default 0)")
     g.add_argument("--no-cache", action="store_true", help="do not read or write the eigenpair cache")
 
@@ -77,7 +89,7 @@ def _options_from_args(a):
 
     o = PRESETS[a.preset]
     changes = {}
-    for name in ("k", "iters", "samples", "beta", "kernel", "method", "seed", "orientation_filter"):
+    for name in ("k", "iters", "samples", "beta", "kernel", "method", "seed", "orientation_filter", "polish"):
         v = getattr(a, name, None)
         if v is not None:
             changes[name] = v
@@ -143,7 +155,8 @@ def _cmd_match(a) -> int:
         check_landmarks(pairs, X.n_vertices, Y.n_vertices, minimum=3, path=a.landmarks)
     elif init != "auto":
         init = read_map(init, X.n_vertices, Y.n_vertices)
-    res = match(X, Y, opts, landmarks=pairs, init=init, cache=not a.no_cache, progress=_Progress(not a.quiet))
+    res = match(X, Y, opts, landmarks=pairs, init=init, cache=not a.no_cache, progress=_Progress(not a.quiet),
+                inverse=bool(a.inverse_out))
     write_map(a.output, res.p2p_xy)
     if a.inverse_out:
         write_map(a.inverse_out, res.p2p_yx)
@@ -223,7 +236,7 @@ def _cmd_bench(a) -> int:
         v = getattr(a, name)
         if v is not None:
             overrides[name] = v
-    if a.k is not None and a.preset == "default":
+    if a.k is not None and a.preset in ("default", "accurate"):
         overrides["k_start"] = min(10, a.k)
     jobs = [B.PairJob(str(ds.root.resolve()), s, t, method=a.method, init=a.init, preset=a.preset, options=overrides,
                       seed=a.seed, geodesic=a.geodesic, cache=not a.no_cache) for s, t in pairs]
@@ -382,7 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--pairs", metavar="FILE", help="pairs file (default DATA_DIR/pairs.txt)")
     b.add_argument("--init", default="auto", help="auto, landmarks:K (K random ground-truth pairs) or pid-half (default auto)")
     b.add_argument("--method", default="icskm", help="icskm, icp or pyfm-zoomout (default icskm)")
-    b.add_argument("--preset", default="default", choices=["default", "paper"], help="parameter preset for icskm/icp (default 'default')")
+    b.add_argument("--preset", default="default", choices=["default", "accurate", "paper"], help="parameter preset for icskm/icp (default 'default')")
     b.add_argument("--k", type=_positive_int)
     b.add_argument("--iters", type=_positive_int)
     b.add_argument("--samples", type=_positive_int)

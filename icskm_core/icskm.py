@@ -76,6 +76,10 @@ class Options:
         inverted file (:func:`~icskm_core.nn.nearest_ivf`), about 5-10 times
         faster and equal to the exact answer at >= 99.9 % of vertices in
         ``benchmarks/nn_recall.py``.
+    polish : int
+        Iterations of the bijective refinement run on the final maps
+        (:mod:`icskm_core.refine`, every vertex, both directions); 0 = none
+        (the paper).  Applied by :func:`~icskm_core.pipeline.match_iter`.
     seed : int
         Seeds the sampling; runs are reproducible.
     """
@@ -93,6 +97,7 @@ class Options:
     bidirectional: bool = False
     nn_points: int | None = None
     dense_nn: str = "exact"
+    polish: int = 0
     seed: int = 0
 
     def __post_init__(self):
@@ -103,7 +108,7 @@ class Options:
             raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
         if self.nn_points is not None and (not isinstance(self.nn_points, (int, np.integer)) or self.nn_points < 10):
             raise ValueError(f"nn_points must be None or an integer >= 10, got {self.nn_points!r}")
-        for name, lo in (("k", 2), ("iters", 1), ("samples", 3)):
+        for name, lo in (("k", 2), ("iters", 1), ("samples", 3), ("polish", 0)):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or v < lo:
                 raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")

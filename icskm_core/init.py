@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -11,7 +12,7 @@ from .nn import nearest
 
 log = logging.getLogger(__name__)
 
-__all__ = ["from_landmarks", "automatic", "sign_candidates"]
+__all__ = ["from_landmarks", "automatic", "automatic_start", "Start", "sign_candidates"]
 
 
 def from_landmarks(mesh_x, mesh_y, pairs: np.ndarray) -> np.ndarray:
@@ -190,8 +191,29 @@ def _select(results: list[dict], slack: float, confident: float) -> dict:
     return max(pool, key=lambda r: (r["orientation"], -r["distortion"]))
 
 
-def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
-              distortion_slack: float = 1.5, confident: float = 0.5, n_finalists: int = 4, screen_points: int = 4000):
+@dataclass(frozen=True)
+class Start:
+    """Where the iterations start: a functional map ``C`` (k0, k0) or a dense map ``p2p`` (n_x,)."""
+
+    C: np.ndarray | None = None
+    p2p: np.ndarray | None = None
+
+    def dense(self, spec_x, spec_y) -> np.ndarray:
+        """The start as a dense map X -> Y."""
+        from .icskm import map_from_C
+
+        return self.p2p if self.p2p is not None else map_from_C(self.C, spec_x.evecs, spec_y.evecs, method="ivf")
+
+
+def automatic(mesh_x, mesh_y, spec_x, spec_y, **kwargs) -> tuple[np.ndarray, dict]:
+    """:func:`automatic_start` as a dense map: ``(p2p, info)``."""
+    start, info = automatic_start(mesh_x, mesh_y, spec_x, spec_y, **kwargs)
+    return start.dense(spec_x, spec_y), info
+
+
+def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
+                    distortion_slack: float = 1.5, confident: float = 0.5, n_finalists: int = 4, screen_points: int = 2000,
+                    probe_points: int = 12000) -> tuple[Start, dict]:
     """Initial map with no landmarks.
 
     1. *Screen* every sign pattern of the first ``k0`` eigenfunctions (2^k0
@@ -199,7 +221,8 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
        with a cheap ICP probe against ``screen_points`` random target
        vertices.
     2. The ``n_finalists`` best (orientation first, see :func:`_select`) get
-       a full probe: coarse-to-fine ICP to ``k_probe`` against every vertex.
+       a full probe: coarse-to-fine ICP to ``k_probe`` against
+       ``probe_points`` random target vertices.
     3. If no finalist clearly preserves orientation, near-degenerate
        eigenvalue pairs may have mixed their eigenfunctions by a rotation no
        sign pattern expresses: their 2 x 2 blocks are tried at multiples of
@@ -211,7 +234,10 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
 
     Returns
     -------
-    p2p : (n_x,) int64 ndarray
+    start : Start
+        The chosen candidate's functional map (no dense map is built: the
+        iterations need the images of their first sample only), or a dense
+        map when the mirror image was turned around.
     info : dict
         Per-candidate scores and the chosen signs.
     """
@@ -219,21 +245,25 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
 
     rng = np.random.default_rng(seed)
     probe = OrientationProbe(mesh_x, seed=seed)
+    quick_probe = OrientationProbe(mesh_x, n_centres=100, per_centre=16, seed=seed)  # for the screening
     k0 = min(k0, spec_x.k - 1, spec_y.k - 1)
     kp = min(k_probe, spec_x.k, spec_y.k)
     full_opts = Options(k=kp, iters=probe_iters, samples=1000, k_start=min(k0 + 1, kp), beta=0.1, method="icp", seed=seed)
     screen_opts = Options(k=min(20, kp), iters=6, samples=500, k_start=min(k0 + 1, kp, 20), beta=0.1, method="icp", seed=seed)
-    T = np.sort(rng.choice(mesh_y.n_vertices, size=min(screen_points, mesh_y.n_vertices), replace=False))
+    n_y = mesh_y.n_vertices
+    T_screen = np.sort(rng.choice(n_y, size=min(screen_points, n_y), replace=False))
+    T_probe = np.sort(rng.choice(n_y, size=min(probe_points, n_y), replace=False))
 
     def try_C(C0, label, screen=False):
-        Phi_y = spec_y.evecs[T] if screen else spec_y.evecs
+        # both stages search a random subset of the target: a probe needs the map's shape, not its last vertex
+        T = T_screen if screen else T_probe
+        Phi_y = spec_y.evecs[T]
         last = None
         for last in iterate(spec_x.evecs, Phi_y, spec_x.evals, spec_y.evals, None, screen_opts if screen else full_opts, C_init=C0):
             pass
-        image = map_from_C(last.C, spec_x.evecs, Phi_y, rows=probe.rows)
-        if screen:
-            image = T[image]
-        return {"signs": np.diag(C0).copy(), "label": label, "orientation": probe.score(mesh_y, image),
+        pr = quick_probe if screen else probe
+        image = T[map_from_C(last.C, spec_x.evecs, Phi_y, rows=pr.rows)]
+        return {"signs": np.diag(C0).copy(), "label": label, "orientation": pr.score(mesh_y, image),
                 "distortion": last.distortion, "C": last.C, "C0": C0}
 
     screened = [try_C(np.diag(np.r_[1.0, d]), "signs", screen=True) for d in itertools.product((1.0, -1.0), repeat=k0)]
@@ -252,7 +282,7 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
         log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
                  best["orientation"], len(results) - n0, pairs)
         best = _select(results, distortion_slack, confident)
-    p2p = map_from_C(best["C"], spec_x.evecs, spec_y.evecs)
+    start = Start(C=np.array(best["C"]))
     flipped = False
     lowest = min(results, key=lambda r: r["distortion"])
     if lowest is not best and lowest["orientation"] <= -confident and lowest["distortion"] < best["distortion"] / distortion_slack:
@@ -262,10 +292,10 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
 
         sym = symmetry_map(mesh_y, spectrum=spec_y if spec_y.k >= 100 else None, seed=seed)
         if sym.orientation <= -confident:
-            p2p_mirror = sym.p2p[map_from_C(lowest["C"], spec_x.evecs, spec_y.evecs)]
+            p2p_mirror = sym.p2p[map_from_C(lowest["C"], spec_x.evecs, spec_y.evecs, method="ivf")]
             score = probe.score(mesh_y, p2p_mirror[probe.rows])
             if score >= confident:
-                p2p, best, flipped = p2p_mirror, lowest, True
+                start, best, flipped = Start(p2p=p2p_mirror), lowest, True
                 log.info("automatic init: the best fit was a mirror image (orientation %.2f); turned by the target's "
                          "symmetry (orientation now %.2f)", lowest["orientation"], score)
     info = {"screened": len(screened), "mirrored_by_target_symmetry": flipped,
@@ -274,4 +304,4 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30,
             "chosen": best["signs"].tolist()}
     log.info("automatic init: %d patterns screened, %d probed; chosen %s, orientation %.2f distortion %.3g",
              len(screened), len(results), best["label"], best["orientation"], best["distortion"])
-    return p2p, info
+    return start, info

@@ -16,7 +16,8 @@ import numpy as np
 
 from . import init as _init
 from .icskm import IterationState, Options, iterate
-from .spectrum import Spectrum, compute_spectrum
+from .refine import bijective_refine_iter
+from .spectrum import Spectrum, compute_spectra
 from .validation import check_landmarks, check_map
 
 log = logging.getLogger(__name__)
@@ -41,12 +42,12 @@ class MatchResult:
     Attributes
     ----------
     p2p_xy : (n_x,) int64 ndarray
-    p2p_yx : (n_y,) int64 ndarray
+    p2p_yx : (n_y,) int64 ndarray, or None when not asked for
     C : (k, k) ndarray
     history : list of dict
     timings : dict
         Seconds per phase: spectrum_source, spectrum_target, init,
-        iterations, final_map, total.
+        iterations, final_map, polish (when asked), total.
     options : Options
     init_info : dict
     """
@@ -81,6 +82,7 @@ def match_iter(
     init="auto",
     cache: bool = True,
     spectra: tuple[Spectrum, Spectrum] | None = None,
+    parallel: bool = True,
 ) -> Iterator[Event]:
     """Match two meshes, yielding a :class:`Phase` per preparation step and
     an :class:`~icskm_core.icskm.IterationState` per iteration.
@@ -99,6 +101,9 @@ def match_iter(
         Use the on-disk spectrum cache.
     spectra : (Spectrum, Spectrum), optional
         Precomputed spectra (skips that phase).
+    parallel : bool
+        Solve two large uncached spectra in two processes
+        (:func:`~icskm_core.spectrum.compute_spectra`).
     """
     lm = None
     if landmarks is not None and len(landmarks):
@@ -112,14 +117,11 @@ def match_iter(
         init = check_map(init, mesh_x.n_vertices, mesh_y.n_vertices)
 
     if spectra is None:
-        k_need = options.k
-        out = []
-        for side, mesh in (("source", mesh_x), ("target", mesh_y)):
-            t = time.perf_counter()
-            spec = compute_spectrum(mesh, k_need, cache=cache)
-            out.append(spec)
-            yield Phase("spectrum", f"{side} ({mesh.n_vertices} vertices{', cached' if spec.from_cache else ''})", time.perf_counter() - t, spec)
-        sx, sy = out
+        sx, sy = compute_spectra([mesh_x, mesh_y], options.k, cache=cache, parallel=parallel)
+        for side, mesh, spec in (("source", mesh_x, sx), ("target", mesh_y, sy)):
+            # each phase reports its own time: solved side by side, the two overlap in wall time
+            yield Phase("spectrum", f"{side} ({mesh.n_vertices} vertices{', cached' if spec.from_cache else ''})",
+                        sum(spec.timings.values()), spec)
     else:
         sx, sy = spectra
     k = min(options.k, sx.k, sy.k)
@@ -132,25 +134,39 @@ def match_iter(
     t = time.perf_counter()
     info: dict = {}
     if isinstance(init, np.ndarray):
-        p2p0, info["kind"] = init, "map"
+        start, info["kind"] = _init.Start(p2p=init), "map"
     elif init == "landmarks":
-        p2p0, info["kind"] = _init.from_landmarks(mesh_x, mesh_y, lm), "landmarks"
+        start, info["kind"] = _init.Start(p2p=_init.from_landmarks(mesh_x, mesh_y, lm)), "landmarks"
     else:
-        p2p0, auto = _init.automatic(mesh_x, mesh_y, sx, sy, seed=options.seed)
+        start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed)
         info.update(auto, kind="auto")
-    yield Phase("init", info["kind"], time.perf_counter() - t, {"p2p": p2p0, "info": info})
+    if start.p2p is None and options.bidirectional:
+        start = _init.Start(p2p=start.dense(sx, sy))  # its first target samples pair through a dense map
+    yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
-    yield from iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, p2p0, options, landmarks=lm,
-                       F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals)
+    last = None
+    for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, start.p2p, options, C_init=start.C, landmarks=lm,
+                        F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals):
+        yield last
+    if options.polish and last is not None:
+        t = time.perf_counter()
+        p_xy, p_yx = last.maps()
+        yield Phase("maps", "from the last C", time.perf_counter() - t, (p_xy, p_yx))
+        for r in bijective_refine_iter(sx.evecs, sy.evecs, sx.mass, sy.mass, p_xy, p_yx, k=last.k,
+                                       iters=options.polish, search=options.dense_nn):
+            yield Phase("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, r)
 
 
-def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, **kwargs) -> MatchResult:
+def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, inverse: bool = True, **kwargs) -> MatchResult:
     """Consume :func:`match_iter` and compute both dense maps.
 
     Parameters
     ----------
     progress : callable, optional
         Called with every event (Phase or IterationState).
+    inverse : bool
+        Also compute ``p2p_yx`` (else it is None: one search less when only
+        the source -> target map is wanted; the polish computes both anyway).
     **kwargs
         As for :func:`match_iter`.
     """
@@ -159,25 +175,38 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, **kwar
     history = []
     info: dict = {}
     state = None
-    t_it = None
+    polished = None
+    t_it = t_end = None
     for ev in match_iter(mesh_x, mesh_y, options, **kwargs):
         if isinstance(ev, Phase):
             if ev.name == "spectrum":
                 timings["spectrum_source" if ev.detail.startswith("source") else "spectrum_target"] = ev.seconds
-            else:
+            elif ev.name == "init":
                 timings["init"] = ev.seconds
                 info = ev.payload["info"]
-            t_it = time.perf_counter()
+            elif ev.name == "maps":
+                timings["final_map"] = ev.seconds
+                polished = ev.payload
+            elif ev.name == "polish":
+                timings["polish"] = timings.get("polish", 0.0) + ev.seconds
+                polished = (ev.payload.p2p_xy, ev.payload.p2p_yx)
+            if ev.name in ("spectrum", "init"):
+                t_it = time.perf_counter()
+            elif t_end is None:
+                t_end = time.perf_counter() - ev.seconds  # the iterations ended where the maps began
         else:
             state = ev
             history.append({"iteration": ev.iteration, "k": ev.k, "distortion": ev.distortion,
                             "n_pairs": ev.n_pairs, "seconds": ev.timings["total"]})
         if progress is not None:
             progress(ev)
-    timings["iterations"] = time.perf_counter() - t_it
-    t = time.perf_counter()
-    p2p_xy, p2p_yx = state.maps()
-    timings["final_map"] = time.perf_counter() - t
+    timings["iterations"] = (t_end if t_end is not None else time.perf_counter()) - t_it
+    if polished is not None:
+        p2p_xy, p2p_yx = (np.array(p) for p in polished)
+    else:
+        t = time.perf_counter()
+        p2p_xy, p2p_yx = state.maps() if inverse else (np.array(state.p2p_xy), None)
+        timings["final_map"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     clean_info = {k: v for k, v in info.items() if k != "p2p"}
     return MatchResult(p2p_xy, p2p_yx, np.array(state.C), history, timings, options, clean_info)

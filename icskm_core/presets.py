@@ -11,6 +11,10 @@
     For speed, the sample's images between iterations are searched among
     2000 random target vertices, and the dense maps by an inverted file
     (both measured not to change the accuracy; see BENCHMARKS.md).
+``accurate``
+    ``default`` followed by 3 iterations of the bijective refinement
+    (:mod:`icskm_core.refine`) on every vertex: more accurate at the finest
+    thresholds, slower on large meshes (see BENCHMARKS.md).
 """
 
 from __future__ import annotations
@@ -22,4 +26,5 @@ __all__ = ["PRESETS"]
 PRESETS: dict[str, Options] = {
     "paper": Options(),
     "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf"),
+    "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", polish=3),
 }

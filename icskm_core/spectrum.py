@@ -18,7 +18,7 @@ from __future__ import annotations
 import logging
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -26,7 +26,7 @@ import scipy.sparse.linalg as sla
 
 log = logging.getLogger(__name__)
 
-__all__ = ["laplacian", "eigenpairs", "Spectrum", "compute_spectrum"]
+__all__ = ["laplacian", "eigenpairs", "Spectrum", "compute_spectrum", "compute_spectra"]
 
 #: bump when the numerical recipe changes, to invalidate cached spectra
 SPECTRUM_VERSION = 2  # 2: spectrum on the working set (largest component, clean faces)
@@ -369,4 +369,64 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
     if cache:
         _cache.store_spectrum(key, spec)
     return spec
+
+
+#: below this many vertices two spectra are solved one after the other: a
+#: worker process costs about a second to start
+PARALLEL_MIN_VERTICES = 8000
+
+
+def _spectrum_worker(mesh, k, cache, window):
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):  # two solves share the cores: one BLAS thread each
+        return compute_spectrum(mesh, k, cache=cache, window=window)
+
+
+def compute_spectra(meshes, k: int = 200, *, cache: bool = True, window: int | None = 70,
+                    parallel: bool = True) -> list[Spectrum]:
+    """:func:`compute_spectrum` for several meshes, solved side by side.
+
+    Each spectrum's ``timings`` are its own: the solve's phases, or
+    ``{"load": seconds}`` for a cache hit.
+
+    The shift-invert solve is mostly single-threaded sparse factorisation and
+    solves under Python's GIL, so threads do not help (measured slower); two
+    large uncached meshes are solved in two worker processes instead (david0
+    and david12, 52,565 vertices each: 13.6 s instead of 19.5 s on the 2-core
+    machine of ``BENCHMARKS.md``).  Cached or small meshes are done in
+    process.
+    """
+    import os
+
+    from . import cache as _cache
+
+    meshes = list(meshes)
+    out: list[Spectrum | None] = [None] * len(meshes)
+    todo = []
+    for i, mesh in enumerate(meshes):
+        mesh.check_usable()
+        kk = min(k, mesh.n_vertices - 1)
+        t0 = time.perf_counter()
+        hit = _cache.load_spectrum(_cache.spectrum_key(mesh.fingerprint, kk, SPECTRUM_VERSION), mesh.n_vertices, kk) if cache else None
+        if hit is not None:
+            out[i] = replace(hit, timings={"load": time.perf_counter() - t0})
+        else:
+            todo.append(i)
+    big = [i for i in todo if meshes[i].n_vertices >= PARALLEL_MIN_VERTICES]
+    workers = min(len(big), os.cpu_count() or 1)
+    if parallel and workers >= 2:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        # spawn, not fork: the caller may be a GUI with threads running
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+            futures = {i: pool.submit(_spectrum_worker, meshes[i], k, cache, window) for i in big}
+            for i, f in futures.items():
+                out[i] = f.result()
+        log.info("spectra of %d meshes solved in %d processes", len(big), workers)
+    for i in todo:
+        if out[i] is None:
+            out[i] = compute_spectrum(meshes[i], k, cache=cache, window=window)
+    return out
 

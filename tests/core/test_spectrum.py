@@ -73,3 +73,24 @@ def test_truncated_cache_entry_is_a_miss(sphere):
     (entry,) = list(cache.cache_dir().glob("*.npz"))
     entry.write_bytes(entry.read_bytes()[:100])
     assert not compute_spectrum(sphere, 8).from_cache
+
+
+def test_two_large_spectra_solved_in_worker_processes_equal_the_serial_ones(monkeypatch, caplog):
+    import logging
+
+    from icskm_core import spectrum as S
+    from icskm_core.mesh import Mesh
+    from icskm_core.shapes import bend, icosphere
+
+    V, F = icosphere(4)  # 2562 vertices: lower the threshold rather than pay for big meshes
+    monkeypatch.setattr(S, "PARALLEL_MIN_VERTICES", 1000)
+    A, B = Mesh(V, F, name="a"), Mesh(bend(V, 0.7), F, name="b")
+    with caplog.at_level(logging.INFO, logger="icskm_core.spectrum"):
+        par = S.compute_spectra([A, B], 12, cache=False)
+    assert "solved in 2 processes" in caplog.text
+    ser = [S.compute_spectrum(m, 12, cache=False) for m in (A, B)]
+    for p, s in zip(par, ser):
+        np.testing.assert_allclose(p.evals, s.evals, rtol=1e-8, atol=1e-10)
+        # eigenvectors up to sign (and rotation within the sphere's degenerate clusters): compare spans
+        G = p.evecs.T @ (s.mass[:, None] * s.evecs)
+        np.testing.assert_allclose(np.linalg.svd(G, compute_uv=False), 1.0, atol=1e-6)

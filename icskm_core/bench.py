@@ -29,7 +29,7 @@ from typing import Callable, Iterable, Iterator
 import numpy as np
 
 from .errors import InputError
-from .evaluate import THRESHOLDS, ProtocolSamples, cumulative_curve, geodesic_errors, summarise
+from .evaluate import THRESHOLDS, ProtocolSamples, cumulative_curve, errors_allowing_symmetry, geodesic_errors, summarise
 from .io import atomic_write_text, read_pid
 
 log = logging.getLogger(__name__)
@@ -146,6 +146,7 @@ class PairJob:
     samples: int = 1024
     geodesic: str = "heat"
     cache: bool = True
+    allow_symmetry: bool = False  # also score against the mirrored truth (chosen once per pair)
 
     @property
     def key(self) -> str:
@@ -158,6 +159,8 @@ class PairJob:
         d = asdict(self)
         for k in ("root", "source", "target", "cache"):
             d.pop(k)
+        if not d["allow_symmetry"]:
+            d.pop("allow_symmetry")  # results stored before the option existed keep their key
         d["version"] = __version__
         return d
 
@@ -238,7 +241,14 @@ def run_pair(job: PairJob) -> dict:
         timings["match"] = time.perf_counter() - t
     t = time.perf_counter()
     solver = DistanceSolver(Y.V, Y.F, job.geodesic)
-    err = geodesic_errors(Y, p2p, truth, points, solver=solver)
+    flipped = None
+    if job.allow_symmetry:
+        truth_flipped, how = _mirrored_truth(job, ds, Y, truth)
+        timings["symmetry"] = time.perf_counter() - t
+        t = time.perf_counter()
+        err, flipped = errors_allowing_symmetry(Y, p2p, truth, truth_flipped, points, solver=solver)
+    else:
+        err = geodesic_errors(Y, p2p, truth, points, solver=solver)
     timings["evaluate"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     return {
@@ -246,8 +256,33 @@ def run_pair(job: PairJob) -> dict:
         "n_source": X.n_vertices, "n_target": Y.n_vertices,
         "truth": truth_kind, "errors": [round(float(e), 7) for e in err],
         "summary": summarise(err), "timings": timings,
+        **({"flipped": flipped, "mirror": how} if flipped is not None else {}),
         "params": job.params(), "params_hash": job.params_hash(),
     }
+
+
+def _mirrored_truth(job: PairJob, ds: Dataset, Y, truth: np.ndarray) -> tuple[np.ndarray, str]:
+    """The truth's mirror image and where the symmetry came from.
+
+    Landmark truth (pid-half) is mirrored by the class's ``.sym.info`` pairs;
+    a dense truth by the target's own intrinsic symmetry, computed
+    (:func:`~icskm_core.symmetry.symmetry_map`), since the datasets give no
+    dense symmetry map.
+    """
+    kind, _ = parse_init(job.init)
+    if kind == "pid-half":
+        f_sym, f_pid = ds.landmark_file(job.target, ".sym.info"), ds.landmark_file(job.target, ".pid")
+        if f_sym is None:
+            raise InputError(f"{job.key}: --allow-symmetry with pid-half needs landmarks/<class>.sym.info")
+        sym_pairs, _ = read_sym_info(f_sym)
+        pid = read_pid(f_pid)
+        perm = landmark_flip(len(pid), sym_pairs)
+        where = {int(v): i for i, v in enumerate(pid)}
+        return np.array([pid[perm[where[int(v)]]] for v in truth]), "sym.info"
+    from .symmetry import symmetry_map
+
+    sym = symmetry_map(Y, cache=job.cache, seed=job.seed)
+    return sym.p2p[truth], "computed self-map"
 
 
 def _stable(s: str) -> int:
@@ -447,6 +482,8 @@ def write_outputs(results: list[dict], out_dir, *, label: str, published: dict[s
         "params": results[0]["params"] if results else {},
         "published_blended": pub_summary,
     }
+    if any("flipped" in r for r in results):
+        summary["flipped_pairs"] = sorted(r["key"] for r in results if r.get("flipped"))
     atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=1) + "\n")
     if plot and results:
         plot_curves(t, curves, out_dir / "curve.png", title=f"{label}: {len(results)} pairs")

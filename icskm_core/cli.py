@@ -239,7 +239,8 @@ def _cmd_bench(a) -> int:
     if a.k is not None and a.preset in ("default", "accurate"):
         overrides["k_start"] = min(10, a.k)
     jobs = [B.PairJob(str(ds.root.resolve()), s, t, method=a.method, init=a.init, preset=a.preset, options=overrides,
-                      seed=a.seed, geodesic=a.geodesic, cache=not a.no_cache) for s, t in pairs]
+                      seed=a.seed, geodesic=a.geodesic, cache=not a.no_cache, allow_symmetry=a.allow_symmetry)
+            for s, t in pairs]
     results = []
     t0 = time.perf_counter()
     for r in B.run_bench(jobs, a.output, n_jobs=a.jobs, dask_address=a.dask):
@@ -402,6 +403,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--beta", type=_nonneg_float)
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--geodesic", choices=["heat", "exact"], default="heat")
+    b.add_argument("--allow-symmetry", action="store_true",
+                   help="also accept the mirrored truth, chosen once per pair (.sym.info for pid-half; "
+                        "otherwise the target's computed intrinsic symmetry)")
     b.add_argument("--jobs", type=_positive_int, default=1, help="parallel local processes")
     b.add_argument("--dask", metavar="ADDRESS", help="submit pairs to this dask.distributed scheduler")
     b.add_argument("--published", metavar="DIR", help="published BenchResult files (default DATA_DIR/../published/blended/NAME)")

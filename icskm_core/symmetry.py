@@ -33,7 +33,7 @@ log = logging.getLogger(__name__)
 __all__ = ["SymmetryResult", "symmetry_iter", "symmetry_map", "antisymmetric_candidates", "SYMMETRY_OPTIONS"]
 
 #: ICSKM settings of the refinement (a self-map needs fewer functions and iterations than a pair)
-SYMMETRY_OPTIONS = Options(k=100, iters=30, samples=2000, beta=1.0, k_start=10)
+SYMMETRY_OPTIONS = Options(k=100, iters=30, samples=2000, beta=1.0, k_start=10, nn_points=4000, dense_nn="ivf")
 
 
 def antisymmetric_candidates(spec: Spectrum, k0: int = 8, *, tol: float = 0.15, max_free: int = 4) -> list[np.ndarray]:
@@ -107,8 +107,8 @@ Event = Union[SymmetryPhase, IterationState, SymmetryResult]
 
 
 def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectrum | None = None, cache: bool = True,
-                  k0: int = 8, n_samples: int = 256, axis_tol: float = 0.02, seed: int = 0,
-                  max_tries: int = 3) -> Iterator[Event]:
+                  k0: int = 8, n_samples: int = 64, axis_tol: float = 0.02, seed: int = 0,
+                  max_tries: int = 3, probe_points: int = 12000) -> Iterator[Event]:
     """Compute the self-map step by step; the last event is a :class:`SymmetryResult`.
 
     Yields :class:`SymmetryPhase` (spectrum, candidates), one
@@ -133,18 +133,20 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     probe = OrientationProbe(mesh, seed=seed)
     scale = np.sqrt(mesh.area)
     V = np.asarray(mesh.V)
-    T = np.sort(np.random.default_rng(seed).choice(mesh.n_vertices, size=min(4000, mesh.n_vertices), replace=False))
+    rng = np.random.default_rng(seed)
+    T_screen = np.sort(rng.choice(mesh.n_vertices, size=min(4000, mesh.n_vertices), replace=False))
+    # probes and orientation checks search a random subset of the vertices: they need the map's shape only
+    T_probe = np.sort(rng.choice(mesh.n_vertices, size=min(probe_points, mesh.n_vertices), replace=False))
     screen_opts = Options(k=min(20, k), iters=6, samples=500, k_start=min(7, k), beta=0.1, method="icp", seed=seed)
     probe_opts = Options(k=min(30, k), iters=10, samples=1000, k_start=min(k0 + 1, 30), beta=0.1, method="icp", seed=seed)
 
     def try_C(C0, screen):
-        Phi_t = Phi[T] if screen else Phi
+        T = T_screen if screen else T_probe
+        Phi_t = Phi[T]
         last = None
         for last in iterate(Phi, Phi_t, lam, lam, None, screen_opts if screen else probe_opts, C_init=C0):
             pass
-        image = map_from_C(last.C, Phi, Phi_t, rows=probe.rows)
-        if screen:
-            image = T[image]
+        image = T[map_from_C(last.C, Phi, Phi_t, rows=probe.rows)]
         moved = float(np.mean(np.linalg.norm(V[image] - V[probe.rows], axis=1) / scale > 0.05))
         return {"signs": np.diag(C0).copy(), "orientation": probe.score(mesh, image), "distortion": last.distortion,
                 "moved": moved, "C": last.C, "C0": C0}
@@ -167,7 +169,7 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
         state = None
         for state in iterate(Phi, Phi, lam, lam, None, options, C_init=best["C"]):
             yield state
-        rows_img = map_from_C(np.asarray(state.C), Phi, Phi, rows=probe.rows)
+        rows_img = T_probe[map_from_C(np.asarray(state.C), Phi, Phi[T_probe], rows=probe.rows)]
         o_ = probe.score(mesh, rows_img)
         moved_ = float(np.mean(np.linalg.norm(V[rows_img] - V[probe.rows], axis=1) / scale > 0.05))
         tried.append((o_, moved_, state, best))
@@ -180,7 +182,7 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
 
     t = time.perf_counter()
     C = np.array(state.C)
-    p2p = map_from_C(C, Phi, Phi)
+    p2p = map_from_C(C, Phi, Phi, method=options.dense_nn)
     orient = probe.score(mesh, p2p[probe.rows])
     scale = np.sqrt(mesh.area)
     solver = DistanceSolver(mesh.V, mesh.F)

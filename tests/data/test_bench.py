@@ -106,3 +106,33 @@ def test_non_isometric_pair_with_half_the_landmarks(data, tmp_path):
     pid = np.loadtxt(data / "tosca/landmarks/wolf.pid", usecols=0)
     assert r["truth"] == "pid-half" and len(r["errors"]) == len(pid) // 2
     assert r["summary"]["within_0.25"] > 50  # a sanity floor: a random map scores far lower
+
+
+def test_bench_allow_symmetry_mirrors_the_truth_by_sym_info_or_by_a_computed_self_map(data, tmp_path):
+    from icskm_core.bench import _mirrored_truth, landmark_flip
+    from icskm_core.io import read_pid
+
+    ds = Dataset.open(data / "tosca")
+    # landmark truth: each evaluated landmark's partner under the class's .sym.info
+    job = PairJob(str(ds.root), "wolf0", "cat0", init="pid-half", allow_symmetry=True)
+    pid_cat = read_pid(data / "tosca/landmarks/cat.pid")
+    pairs, _ = read_sym_info(data / "tosca/landmarks/cat.sym.info")
+    truth = pid_cat[1::2]
+    got, how = _mirrored_truth(job, ds, None, truth)
+    assert how == "sym.info"
+    np.testing.assert_array_equal(got, pid_cat[landmark_flip(len(pid_cat), pairs)][1::2])
+    # dense truth: the target's own symmetry; a left/right landmark pair lands near its partner
+    Y = read_mesh(data / "tosca/meshes/wolf1.off")
+    pid_w = read_pid(data / "tosca/landmarks/wolf.pid")
+    wpairs, _ = read_sym_info(data / "tosca/landmarks/wolf.sym.info")
+    job = PairJob(str(ds.root), "wolf0", "wolf1", allow_symmetry=True)
+    got, how = _mirrored_truth(job, ds, Y, pid_w)
+    assert how == "computed self-map"
+    partner = pid_w[landmark_flip(len(pid_w), wpairs)]
+    d = np.linalg.norm(Y.V[got] - Y.V[partner], axis=1) / np.sqrt(Y.area)
+    assert np.mean(d < 0.05) >= 0.9
+    # and through run_pair: a correct map keeps the truth as given
+    r = next(run_bench([PairJob(str(ds.root), "wolf0", "wolf1", allow_symmetry=True,
+                                options={"k": 40, "iters": 5, "k_start": 10})], tmp_path))
+    assert r["flipped"] is False and r["mirror"] == "computed self-map"
+    assert r["summary"]["within_0.05"] > 90

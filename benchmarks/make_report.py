@@ -18,13 +18,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import ROOT, data_dir, machine  # noqa: E402
 
 RUNS = [
-    ("tosca_auto", "ICSKM (automatic init)"),
-    ("tosca_auto_subset", "ICSKM (automatic init), 7-pair subset"),
+    ("tosca_auto", "ICSKM, `default` preset (automatic init)"),
+    ("tosca_accurate", "ICSKM, `accurate` preset (automatic init)"),
+    ("tosca_auto_subset", "ICSKM `default` (automatic init), 7-pair subset"),
     ("tosca_icp_subset", "ICP baseline (automatic init), 7-pair subset"),
-    ("tosca_lm5_subset", "ICSKM (5 ground-truth landmarks), 7-pair subset"),
+    ("tosca_lm5_subset", "ICSKM `default` (5 ground-truth landmarks), 7-pair subset"),
+    ("tosca_lm5_accurate_subset", "ICSKM `accurate` (5 ground-truth landmarks), 7-pair subset"),
     ("tosca_pyfm_subset", "pyFM ZoomOut (the same 5 landmarks), 7-pair subset"),
-    ("scape_auto", "ICSKM on SCAPE (automatic init)"),
+    ("scape_auto", "ICSKM `default` on SCAPE (automatic init)"),
+    ("scape_accurate", "ICSKM `accurate` on SCAPE (automatic init)"),
+    ("scape_accurate_sym", "ICSKM `accurate` on SCAPE, symmetry allowed"),
 ]
+CROSS = [("tosca_cross", "ICSKM `default`"), ("tosca_cross_accurate", "ICSKM `accurate`"),
+         ("tosca_cross_pyfm", "pyFM ZoomOut")]
 PAPER = {"ICSKM (paper, Table II)": (82.5, 95.9, 99.5, 99.9), "Functional maps + Blended (paper)": (69.5, 88.7, 96.4, 98.5),
          "Blended (paper)": (55.9, 84.7, 96.6, 98.0), "Moebius voting (paper)": (39.3, 60.9, 79.6, 86.2)}
 T = (0.025, 0.05, 0.1, 0.15)
@@ -51,74 +57,125 @@ def main() -> None:
     pub_all = published_errors(data_dir() / "published/blended/tosca")
     L += ["## TOSCA: % of samples within each error", "",
           "| method | 0.025 | 0.05 | 0.1 | 0.15 | mean | pairs, seconds per pair |", "|---|---|---|---|---|---|---|"]
-    subset_blended = {}
-    for name, key in ((n, k) for k, n in RUNS if k.startswith("tosca")):
+    summaries = {}
+    for key, name in RUNS:
         p = bench / key / "summary.json"
         if p.exists():
-            s = json.loads(p.read_text())
+            summaries[key] = json.loads(p.read_text())
+    subset_blended = {}
+    for key, name in RUNS:
+        if key.startswith("tosca") and key in summaries:
+            s = summaries[key]
             secs = s["seconds_per_phase"].get("total", 0.0)
             L.append(_row(name, s["pooled"], f"{s['pairs']} pairs, {secs / max(1, s['pairs']):.0f} s"))
             if s.get("published_blended") and s["pairs"] < 45:
                 subset_blended[s["pairs"]] = s["published_blended"]
     for n, b in sorted(subset_blended.items(), reverse=True):
         L.append(_row(f"Blended (published files, the same {n}-pair subset)", b))
-    tosca = bench / "tosca_auto" / "summary.json"
-    if tosca.exists():
-        s = json.loads(tosca.read_text())
-        if s.get("published_blended"):
-            L.append(_row(f"Blended (published files, our {s['published_blended']['pairs']} pairs)", s["published_blended"]))
+    full = summaries.get("tosca_auto") or summaries.get("tosca_accurate")
+    if full and full.get("published_blended"):
+        L.append(_row(f"Blended (published files, our {full['published_blended']['pairs']} pairs)", full["published_blended"]))
     L.append(_row(f"Blended (published files, all {len(pub_all)} TOSCA pairs, `Stats`)", summarise(np.concatenate(list(pub_all.values())))))
     for name, v in PAPER.items():
         L.append(f"| {name} | " + " | ".join(f"{x:.1f}" for x in v) + " | | as printed |")
-    L += ["", "The 7-pair subset is the first pair of each class in `pairs.txt` (`benchmarks/pairs_tosca_subset.txt`). "
-          "Seconds per pair are one process's time (the full run used `--jobs 2`); pyFM computes its own "
-          "eigen-decomposition (no cache), and three of its pairs ran beside other jobs."]
-    log = bench / "tosca_auto.log"
-    if log.exists():
-        for line in log.read_text().splitlines():
-            if "Elapsed (wall clock)" in line:
-                L.append(f"The 45-pair run took {line.rsplit(' ', 1)[1]} wall (GNU time, [h:]mm:ss) with `--jobs 2`, most spectra "
-                         "already in the cache from earlier runs.")
+    L += ["", "`accurate` is `default` followed by three iterations of the bijective refinement of `icskm_core.refine` "
+          "(every vertex, both directions). The 7-pair subset is the first pair of each class in `pairs.txt` "
+          "(`benchmarks/pairs_tosca_subset.txt`). Seconds per pair are one process's time (the 45-pair runs used "
+          "`--jobs 2`); pyFM computes its own eigen-decomposition (no cache), and three of its pairs ran beside other jobs."]
+    for key in ("tosca_auto", "tosca_accurate"):
+        log = bench / f"{key}.log"
+        if log.exists():
+            for line in log.read_text().splitlines():
+                if "Elapsed (wall clock)" in line:
+                    L.append(f"The 45-pair `{key.split('_')[1].replace('auto', 'default')}` run took {line.rsplit(' ', 1)[1]} wall "
+                             "(GNU time, [h:]mm:ss) with `--jobs 2`, the spectra already in the cache from earlier runs.")
     L.append("")
-    for key, name in RUNS:
+    for key, name in RUNS + CROSS:
         png = bench / key / "curve.png"
         if png.exists():
             shutil.copy(png, docs / f"curve_{key}.png")
-    if (docs / "curve_tosca_auto.png").exists():
-        L += ["![TOSCA cumulative curves](docs/curve_tosca_auto.png)", ""]
-    more = [f"[{name}](docs/curve_{key}.png)" for key, name in RUNS[1:] if (docs / f"curve_{key}.png").exists()]
+    main_key = "tosca_accurate" if "tosca_accurate" in summaries else "tosca_auto"
+    if (docs / f"curve_{main_key}.png").exists():
+        L += [f"![TOSCA cumulative curves](docs/curve_{main_key}.png)", ""]
+    more = [f"[{name}](docs/curve_{key}.png)" for key, name in RUNS if key != main_key and (docs / f"curve_{key}.png").exists()]
     if more:
         L += ["Curves of the other runs: " + ", ".join(more) + ".", ""]
-    if tosca.exists():
-        rows = [ln.split(",") for ln in (bench / "tosca_auto" / "per_pair.csv").read_text().splitlines()]
-        head, body = rows[0], rows[1:]
-        i25, i05, i10 = head.index("within_0.025"), head.index("within_0.05"), head.index("within_0.1")
-        worst = sorted(body, key=lambda r: float(r[i05]))[:8]
-        L += ["Weakest pairs (ICSKM, automatic init):", "", "| pair | 0.025 | 0.05 | 0.1 |", "|---|---|---|---|"]
-        L += [f"| {r[0]} -> {r[1]} | {r[i25]} | {r[i05]} | {r[i10]} |" for r in worst]
+
+    def per_pair(key):
+        f = bench / key / "per_pair.csv"
+        if not f.exists():
+            return {}
+        rows = [ln.split(",") for ln in f.read_text().splitlines()]
+        head = rows[0]
+        ix = [head.index(c) for c in ("within_0.025", "within_0.05", "within_0.1")]
+        return {(r[0], r[1]): [float(r[i]) for i in ix] for r in rows[1:]}
+
+    d_pp, a_pp = per_pair("tosca_auto"), per_pair("tosca_accurate")
+    if d_pp:
+        ref = a_pp or d_pp
+        worst = sorted(ref, key=lambda k: ref[k][1])[:8]
+        L += ["Weakest pairs (automatic init), % within 0.025 / 0.05 / 0.1:", "",
+              "| pair | `default` | `accurate` |", "|---|---|---|"]
+        fmt = lambda v: " / ".join(f"{x:.1f}" for x in v) if v else "n/a"  # noqa: E731
+        L += [f"| {a} -> {b} | {fmt(d_pp.get((a, b)))} | {fmt(a_pp.get((a, b)))} |" for a, b in worst]
+        best = summaries.get("tosca_accurate") or summaries["tosca_auto"]
         paper = PAPER["ICSKM (paper, Table II)"]
-        got = [s["pooled"][f"within_{t:g}"] for t in T]
+        got = [best["pooled"][f"within_{t:g}"] for t in T]
+        gor = [k for k in ref if k[0].startswith("gorilla") and ref[k][1] < 20]
         L += ["", "### Where this falls short of the paper, and why", "",
-              "Short of the paper's Table II by " + " / ".join(f"{p - g:.1f}" for p, g in zip(paper, got))
-              + " points at 0.025 / 0.05 / 0.1 / 0.15.", "",
-              "- Most of the shortfall at 0.1 and 0.15 comes from a few pairs whose *initial* map is wrong, not from the "
-              "refinement: the automatic initialisation (sign patterns of the first six eigenfunctions, an orientation "
-              "probe, kernel distortion) picks a candidate that fits the first functions and keeps orientation yet is "
-              "wrong almost everywhere on the two gorilla pairs above (and on four of the ten SCAPE pairs: the "
-              "humanoids). Those two pairs alone are 4.4 % of all samples.",
-              "- The cat class is weak at 0.025 / 0.05: one region (typically a pair of legs) is swapped in the initial "
+              f"The best run here (`{'accurate' if 'tosca_accurate' in summaries else 'default'}`) is short of the paper's "
+              "Table II by " + " / ".join(f"{p - g:.1f}" for p, g in zip(paper, got)) + " points at 0.025 / 0.05 / 0.1 / 0.15.", ""]
+        if gor:
+            L.append(f"- {len(gor)} gorilla pair(s) fail completely ({', '.join(f'{a} -> {b}' for a, b in gor)}): the automatic "
+                     "initialisation (sign patterns of the first six eigenfunctions, an orientation probe, kernel distortion) "
+                     "picks a candidate that fits the first functions and keeps orientation yet is wrong almost everywhere. "
+                     "Refining every finalist to the end does not settle it: on gorilla8 -> gorilla1 the kernel distortion of "
+                     "the wrong (front/back-turned) map, of the mirror image and of the true map are within 1 % of each other, "
+                     f"so no candidate-ranking rule tried here separates them. These pairs are {100 * len(gor) / len(ref):.1f} % "
+                     "of all samples.")
+        L += ["- The cat class is weak at 0.025 / 0.05: one region (typically a pair of legs) is swapped in the initial "
               "map and the refinement does not recover it.",
-              "- From 5 ground-truth landmarks, pyFM's descriptor-based functional map is a much better start than our "
-              "geodesic trilateration (the landmark rows above).", ""]
+              "- The rest is precision at the finest threshold: on the pairs whose map is right everywhere, the `accurate` "
+              "stage gains 2-5 points at 0.025; ground-truth C at k = 200 reaches 99.6 % there (the notes), so the "
+              "limit is the estimate of C, not the basis.", ""]
+        lm = summaries.get("tosca_lm5_accurate_subset") or summaries.get("tosca_lm5_subset")
+        pf = summaries.get("tosca_pyfm_subset")
+        if lm and pf:
+            a_, b_ = lm["pooled"], pf["pooled"]
+            beats = all(a_[f"within_{t:g}"] >= b_[f"within_{t:g}"] for t in T[:2])
+            L += [f"From the same 5 ground-truth landmarks (7-pair subset), ICSKM `{'accurate' if 'tosca_lm5_accurate_subset' in summaries else 'default'}` "
+                  f"scores {a_['within_0.025']:.1f} / {a_['within_0.05']:.1f} against pyFM ZoomOut's "
+                  f"{b_['within_0.025']:.1f} / {b_['within_0.05']:.1f} within 0.025 / 0.05: "
+                  + ("ICSKM is ahead." if beats else "**pyFM is ahead**: its descriptor-based functional map is a better "
+                     "start than our geodesic trilateration from 5 points."), ""]
+
+    cross = {k: json.loads((bench / k / "summary.json").read_text()) for k, _ in CROSS if (bench / k / "summary.json").exists()}
+    if cross:
+        L += ["## Non-isometric pairs (the paper's Fig. 4)", "",
+              "Pairs across classes that share a landmark scheme (`benchmarks/pairs_tosca_cross.txt`: four-legged animals "
+              "with 21 landmarks, david and gorilla with 36). Every other `.pid` landmark initialises the map "
+              "(`--init pid-half`), the other half is the ground truth, so each pair is scored at 10 or 18 points only.", "",
+              "| method | 0.025 | 0.05 | 0.1 | 0.15 | mean | pairs (points) |", "|---|---|---|---|---|---|---|"]
+        for key, name in CROSS:
+            if key in cross:
+                L.append(_row(name, cross[key]["pooled"], f"{cross[key]['pairs']} ({cross[key]['points']})"))
         L.append("")
 
-    p = bench / "scape_auto" / "summary.json"
-    if p.exists():
-        s = json.loads(p.read_text())
-        L += ["## SCAPE", "", "| method | 0.025 | 0.05 | 0.1 | 0.15 | mean | pairs |", "|---|---|---|---|---|---|---|",
-              _row("ICSKM (automatic init)", s["pooled"], f"{s['pairs']}")]
-        if s.get("published_blended"):
-            L.append(_row("Blended (published, same pairs)", s["published_blended"], f"{s['published_blended']['pairs']}"))
+    scape = [(k, n) for k, n in RUNS if k.startswith("scape") and k in summaries]
+    if scape:
+        L += ["## SCAPE", "", "| method | 0.025 | 0.05 | 0.1 | 0.15 | mean | pairs |", "|---|---|---|---|---|---|---|"]
+        for key, name in scape:
+            L.append(_row(name, summaries[key]["pooled"], f"{summaries[key]['pairs']}"))
+        pb = next((summaries[k]["published_blended"] for k, _ in scape if summaries[k].get("published_blended")), None)
+        if pb:
+            L.append(_row("Blended (published, same pairs)", pb, f"{pb['pairs']}"))
+        sym = summaries.get("scape_accurate_sym")
+        if sym is not None:
+            fl = sym.get("flipped_pairs", [])
+            L += ["", "With symmetry allowed, each pair is scored against the truth or its mirror image, whichever is lower "
+                  "on average (chosen once per pair, as in the paper's SCAPE figure); SCAPE gives no dense symmetry, so the "
+                  "mirror is the target's own computed intrinsic symmetry (`icskm_core.symmetry`). "
+                  f"Mirrored: {', '.join(fl) if fl else 'none'}."]
         L.append("")
 
     p = bench / "timing_table.json"
@@ -139,10 +196,15 @@ def main() -> None:
         e = t["eigen_david0_k200"]
         L += ["## david0 -> david12 (52,565 vertices), k = 200, 45 iterations", "",
               "| | wall | peak memory | phases (s) |", "|---|---|---|---|"]
-        for lab in ("cold", "cached"):
+        labels = {"cold": "no cache", "cached": "eigenpairs cached", "cached_accurate": "`--preset accurate`, eigenpairs cached"}
+        for lab, text in labels.items():
+            if lab not in t:
+                continue
             ph = ", ".join(f"{k} {v:.1f}" for k, v in t[lab]["phases_s"].items())
-            L.append(f"| `icskm match`, {'no cache' if lab == 'cold' else 'eigenpairs cached'} | {t[lab]['wall_s']:.1f} s | {t[lab]['peak_rss_gb']:.2f} GB | {ph} |")
-        L += ["", f"Eigenpairs (k = 200) of david0: ours {e['ours_s']:.1f} s, plain `eigsh(sigma=...)` {e['plain_eigsh_s']:.1f} s "
+            L.append(f"| `icskm match`, {text} | {t[lab]['wall_s']:.1f} s | {t[lab]['peak_rss_gb']:.2f} GB | {ph} |")
+        L += ["", "Peak memory is the sum over the process tree (the two spectra of a cold run are solved in two processes). "
+              "Without a cache the two spectrum phases overlap: each reports its own solve time.", "",
+              f"Eigenpairs (k = 200) of david0: ours {e['ours_s']:.1f} s, plain `eigsh(sigma=...)` {e['plain_eigsh_s']:.1f} s "
               f"({e['speedup']:.2f}x); eigenvalues agree to {e['max_rel_eigenvalue_diff']:.1e}.", ""]
 
     p = bench / "symmetry.json"
@@ -151,7 +213,6 @@ def main() -> None:
         L += ["## Intrinsic symmetry (self-maps)", "",
               "Symmetric landmark pairs of `<class>.sym.info` sent within 0.05 sqrt(area) of their partner (both directions), "
               "axis landmarks within 0.05 of themselves.", "",
-              "Times were measured while a single-threaded diagnostic job shared the machine: upper bounds.", "",
               "| shape | vertices | pairs within 0.05 | axis within 0.05 | orientation | seconds (eigenpairs cached) |", "|---|---|---|---|---|---|"]
         for r in t["rows"]:
             ax = "n/a" if r["axis_within_0.05"] is None else f"{r['axis_within_0.05']:.0f} %"

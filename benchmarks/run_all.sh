@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Every measurement behind BENCHMARKS.md, in order of importance (about an hour on 2 cores).
+# Every measurement behind BENCHMARKS.md (about 1 h 30 min on 2 cores with a warm
+# spectrum cache). The timing scripts (speed_david, timing_table, symmetry_tosca,
+# studio_latency, large_mesh) must run alone on the machine.
 # Usage: benchmarks/run_all.sh [OUT_DIR]   (needs ../shared/data or $ICSKM_DATA)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,16 +10,25 @@ DATA=${ICSKM_DATA:-../shared/data}
 PY=.venv/bin/python
 ICSKM=.venv/bin/icskm
 SUB=benchmarks/pairs_tosca_subset.txt
+CROSS=benchmarks/pairs_tosca_cross.txt
 mkdir -p "$OUT"
 /usr/bin/time -v $ICSKM bench "$DATA/tosca" --jobs 2 -o "$OUT/tosca_auto" 2> >(tee "$OUT/tosca_auto.log" >&2)
+/usr/bin/time -v $ICSKM bench "$DATA/tosca" --preset accurate --jobs 2 -o "$OUT/tosca_accurate" 2> >(tee "$OUT/tosca_accurate.log" >&2)
 $ICSKM bench "$DATA/scape" --jobs 2 -o "$OUT/scape_auto"
+$ICSKM bench "$DATA/scape" --preset accurate --jobs 2 -o "$OUT/scape_accurate"
+$ICSKM bench "$DATA/scape" --preset accurate --allow-symmetry --jobs 2 -o "$OUT/scape_accurate_sym"
+$ICSKM bench "$DATA/tosca" --pairs $CROSS --init pid-half --jobs 2 -o "$OUT/tosca_cross"
+$ICSKM bench "$DATA/tosca" --pairs $CROSS --init pid-half --preset accurate --jobs 2 -o "$OUT/tosca_cross_accurate"
+$ICSKM bench "$DATA/tosca" --pairs $CROSS --init pid-half --method pyfm-zoomout --jobs 2 -o "$OUT/tosca_cross_pyfm"
+$ICSKM bench "$DATA/tosca" --pairs $SUB --jobs 2 -o "$OUT/tosca_auto_subset"
+$ICSKM bench "$DATA/tosca" --pairs $SUB --method icp --jobs 2 -o "$OUT/tosca_icp_subset"
+$ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --jobs 2 -o "$OUT/tosca_lm5_subset"
+$ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --preset accurate --jobs 2 -o "$OUT/tosca_lm5_accurate_subset"
+$ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --method pyfm-zoomout --jobs 2 -o "$OUT/tosca_pyfm_subset"
 $PY benchmarks/symmetry_tosca.py "$OUT"
 $PY benchmarks/speed_david.py "$OUT"
 xvfb-run -a $PY benchmarks/studio_latency.py "$OUT"
-$ICSKM bench "$DATA/tosca" --pairs $SUB --method icp --jobs 2 -o "$OUT/tosca_icp_subset"
-$ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --jobs 2 -o "$OUT/tosca_lm5_subset"
-$ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --method pyfm-zoomout --jobs 2 -o "$OUT/tosca_pyfm_subset"
 $PY benchmarks/nn_recall.py > "$OUT/nn_recall.txt"
-$PY benchmarks/large_mesh.py "$OUT"
 $PY benchmarks/timing_table.py "$OUT"
+$PY benchmarks/large_mesh.py "$OUT"
 $PY benchmarks/make_report.py "$OUT"

@@ -391,11 +391,10 @@ def compute_spectra(meshes, k: int = 200, *, cache: bool = True, window: int | N
     ``{"load": seconds}`` for a cache hit.
 
     The shift-invert solve is mostly single-threaded sparse factorisation and
-    solves under Python's GIL, so threads do not help (measured slower); two
-    large uncached meshes are solved in two worker processes instead (david0
-    and david12, 52,565 vertices each: 13.6 s instead of 19.5 s on the 2-core
-    machine of ``BENCHMARKS.md``).  Cached or small meshes are done in
-    process.
+    solves under Python's GIL, so two threads were measured slower than one
+    after the other; two large uncached meshes are solved in two worker
+    processes instead (the cold ``icskm match`` of ``BENCHMARKS.md``).
+    Cached or small meshes are done in process.
     """
     import os
 

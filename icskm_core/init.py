@@ -12,7 +12,7 @@ from .nn import nearest
 
 log = logging.getLogger(__name__)
 
-__all__ = ["from_landmarks", "automatic", "automatic_start", "Start", "sign_candidates"]
+__all__ = ["from_landmarks", "landmark_fmap", "automatic", "automatic_start", "Start", "sign_candidates"]
 
 
 def from_landmarks(mesh_x, mesh_y, pairs: np.ndarray) -> np.ndarray:
@@ -35,6 +35,41 @@ def from_landmarks(mesh_x, mesh_y, pairs: np.ndarray) -> np.ndarray:
     p2p = nearest(Dx, Dy)
     p2p[pairs[:, 0]] = pairs[:, 1]
     return p2p
+
+
+def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int = 20, beta: float = 0.1,
+                  scales: tuple = (0.05, 0.1, 0.2, 0.4)) -> np.ndarray:
+    """A functional map (k0, k0) from landmarks, for ``iterate(C_init=)``.
+
+    Each landmark gives descriptor functions ``exp(-d^2 / 2 s^2)`` of the
+    geodesic distance ``d`` to it (``d`` in units of sqrt(area), one per
+    scale ``s``) on both shapes; C is fitted to carry the target's
+    descriptors to the source's, with the eigenvalue-commutativity penalty
+    ``(l_y,i - l_x,j)^2`` (weight ``beta``) that keeps it near-diagonal where
+    the descriptors say little.  Coarse and smooth where trilateration
+    (:func:`from_landmarks`) is sharp and brittle; the pipeline starts from
+    it (the 5-landmark rows of ``BENCHMARKS.md``).
+    """
+    from .geodesic import DistanceSolver
+    from .icskm import solve_C
+
+    pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
+    if len(pairs) < 3:
+        raise ValueError(f"landmark initialisation needs at least 3 pairs, got {len(pairs)}")
+    k0 = min(k0, spec_x.k, spec_y.k)
+    dx, dy = DistanceSolver(mesh_x.V, mesh_x.F), DistanceSolver(mesh_y.V, mesh_y.F)
+    Dx = np.maximum(np.stack([dx.from_vertex(i) for i in pairs[:, 0]], 1), 0) / np.sqrt(mesh_x.area)
+    Dy = np.maximum(np.stack([dy.from_vertex(j) for j in pairs[:, 1]], 1), 0) / np.sqrt(mesh_y.area)
+    Fx = np.concatenate([np.exp(-Dx**2 / (2 * s * s)) for s in scales], 1)
+    Fy = np.concatenate([np.exp(-Dy**2 / (2 * s * s)) for s in scales], 1)
+    A = spec_x.evecs[:, :k0].T @ (spec_x.mass[:, None] * Fx)  # (k0, q) descriptor coefficients on X
+    B = spec_y.evecs[:, :k0].T @ (spec_y.mass[:, None] * Fy)
+    scale = np.linalg.norm(B, axis=0) + 1e-12  # every descriptor weighs alike
+    A, B = A / scale, B / scale
+    lx, ly = spec_x.evals[:k0], spec_y.evals[:k0]
+    W2 = (ly[:, None] - lx[None, :]) ** 2 / max(float(lx[-1]), 1e-12) ** 2
+    # the pulled-back descriptors' coefficients are C^T B: solve B^T C ~ A^T column by column
+    return solve_C(B @ B.T, B @ A.T, W2, beta)
 
 
 def _quantile_distance(f: np.ndarray, mass: np.ndarray, g: np.ndarray, mass_g: np.ndarray, q: np.ndarray) -> float:

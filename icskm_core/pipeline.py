@@ -96,7 +96,8 @@ def match_iter(
         Trusted pairs (source vertex, target vertex).
     init : "auto", "landmarks", or (n_x,) int array
         Initial map: automatic (eigenfunction signs), from the landmarks
-        (needs 3 or more), or a given map (warm start).
+        (3 or more: a functional map fitted to landmark descriptors,
+        :func:`~icskm_core.init.landmark_fmap`), or a given map (warm start).
     cache : bool
         Use the on-disk spectrum cache.
     spectra : (Spectrum, Spectrum), optional
@@ -136,7 +137,7 @@ def match_iter(
     if isinstance(init, np.ndarray):
         start, info["kind"] = _init.Start(p2p=init), "map"
     elif init == "landmarks":
-        start, info["kind"] = _init.Start(p2p=_init.from_landmarks(mesh_x, mesh_y, lm)), "landmarks"
+        start, info["kind"] = _init.Start(C=_init.landmark_fmap(mesh_x, mesh_y, sx, sy, lm)), "landmarks"
     else:
         start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed)
         info.update(auto, kind="auto")

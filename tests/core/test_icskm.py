@@ -140,3 +140,21 @@ def test_per_vertex_distortion_is_zero_for_the_true_map_and_finds_a_bad_region(b
     bad[region] = np.random.default_rng(0).permutation(region)  # scramble one cap
     d_bad = per_vertex_distortion(sx.evecs, sx.evecs, sx.evals, sx.evals, bad, anchors)
     assert np.median(d_bad[region]) > 10 * np.median(d_bad[np.setdiff1d(ident, region)]) + 1e-12
+
+
+def test_landmark_functional_map_starts_near_the_truth(blob):
+    from icskm_core.icskm import map_from_C
+    from icskm_core.init import landmark_fmap
+
+    X, Y, sx, sy = blob
+    Yb = Mesh(bend(X.V, 0.5), X.F, name="bent")  # same vertex order: the truth is the identity
+    syb = compute_spectrum(Yb, 40, cache=False)
+    lm = np.array([[i, i] for i in (0, 100, 300, 500, 640)])
+    C = landmark_fmap(X, Yb, sx, syb, lm, k0=12)
+    assert C.shape == (12, 12)
+    p2p = map_from_C(C, sx.evecs, syb.evecs)
+    err = np.linalg.norm(Yb.V[p2p] - Yb.V, axis=1)
+    rand = np.linalg.norm(Yb.V[np.random.default_rng(0).permutation(X.n_vertices)] - Yb.V, axis=1)
+    assert err.mean() < 0.3 * rand.mean()
+    with pytest.raises(ValueError, match="at least 3"):
+        landmark_fmap(X, Yb, sx, syb, lm[:2])

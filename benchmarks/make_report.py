@@ -146,8 +146,12 @@ def main() -> None:
             L += [f"From the same 5 ground-truth landmarks (7-pair subset), ICSKM `{'accurate' if 'tosca_lm5_accurate_subset' in summaries else 'default'}` "
                   f"scores {a_['within_0.025']:.1f} / {a_['within_0.05']:.1f} against pyFM ZoomOut's "
                   f"{b_['within_0.025']:.1f} / {b_['within_0.05']:.1f} within 0.025 / 0.05: "
-                  + ("ICSKM is ahead." if beats else "**pyFM is ahead**: its descriptor-based functional map is a better "
-                     "start than our geodesic trilateration from 5 points."), ""]
+                  + ("ICSKM is ahead." if beats else
+                     f"**pyFM is ahead** there, by {b_['within_0.025'] - a_['within_0.025']:.1f} / "
+                     f"{b_['within_0.05'] - a_['within_0.05']:.1f} points; ICSKM is ahead at 0.1 / 0.15 "
+                     f"({a_['within_0.1']:.1f} / {a_['within_0.15']:.1f} against {b_['within_0.1']:.1f} / {b_['within_0.15']:.1f}). "
+                     "Both start from a functional map fitted to landmark descriptors (ours: geodesic-distance "
+                     "functions of the landmarks, `init.landmark_fmap`; pyFM: WKS and landmark descriptors)."), ""]
 
     cross = {k: json.loads((bench / k / "summary.json").read_text()) for k, _ in CROSS if (bench / k / "summary.json").exists()}
     if cross:
@@ -240,8 +244,8 @@ def main() -> None:
         L += ["## A 200k-vertex mesh", "",
               f"david0 -> david12 subdivided once ({t['vertices']} vertices), `icskm match --k 100`: {t['wall_s']:.0f} s wall, "
               f"peak memory {t['peak_rss_gb']:.2f} GB (" + ", ".join(f"{k} {v:.0f} s" for k, v in t["phases_s"].items())
-              + f"); {t['accuracy']['within_0.05']:.1f} % within 0.05. The test suite ran beside it for most of the run, "
-              "so the time is an upper bound; the memory figure is the process's own peak.", ""]
+              + f"); {t['accuracy']['within_0.05']:.1f} % within 0.05. It ran alone on the machine; "
+              "the memory figure is the peak of the whole process tree (the two spectra are solved in two processes).", ""]
     (ROOT / "BENCHMARKS.md").write_text("\n".join(L) + "\n")
     print(f"wrote {ROOT / 'BENCHMARKS.md'}")
 

@@ -27,7 +27,7 @@ __all__ = ["Phase", "MatchResult", "match_iter", "match"]
 
 @dataclass(frozen=True)
 class Phase:
-    """A step before the iterations (``name`` in spectrum/init), with its time."""
+    """A step other than an ICSKM iteration (``name`` in spectrum, init, maps, polish), with its time."""
 
     name: str
     detail: str
@@ -85,7 +85,10 @@ def match_iter(
     parallel: bool = True,
 ) -> Iterator[Event]:
     """Match two meshes, yielding a :class:`Phase` per preparation step and
-    an :class:`~icskm_core.icskm.IterationState` per iteration.
+    an :class:`~icskm_core.icskm.IterationState` per iteration; with
+    ``options.polish``, then a ``maps`` phase (payload: both dense maps) and
+    one ``polish`` phase per refinement iteration (payload: a
+    :class:`~icskm_core.refine.RefineState`).
 
     Parameters
     ----------

@@ -5,9 +5,9 @@
     2000 samples, beta = 0.1, GPS).
 ``default``
     The recipe measured best on the TOSCA pairs tried: the same algorithm
-    with a coarse-to-fine schedule for k (10 -> 200) and beta = 1.  On
-    cat0 -> cat6 from 5 ground-truth landmarks it gives 53 / 83 / 100 %
-    within 0.025 / 0.05 / 0.1 against the paper recipe's 36 / 69 / 97.
+    with a coarse-to-fine schedule for k (10 -> 200) and beta = 1 (the
+    notes measured the literal recipe short of the paper on cat0 -> cat6;
+    BENCHMARKS.md has this preset's figures).
     For speed, the sample's images between iterations are searched among
     2000 random target vertices, and the dense maps by an inverted file
     (both measured not to change the accuracy; see BENCHMARKS.md).

@@ -20,6 +20,8 @@ from _common import ROOT, data_dir, machine  # noqa: E402
 RUNS = [
     ("tosca_auto", "ICSKM, `default` preset (automatic init)"),
     ("tosca_accurate", "ICSKM, `accurate` preset (automatic init)"),
+    ("tosca_lm5_accurate", "ICSKM, `accurate` preset (5 ground-truth landmarks)"),
+    ("tosca_icp", "ICP baseline, `default` preset (automatic init)"),
     ("tosca_auto_subset", "ICSKM `default` (automatic init), 7-pair subset"),
     ("tosca_icp_subset", "ICP baseline (automatic init), 7-pair subset"),
     ("tosca_lm5_subset", "ICSKM `default` (5 ground-truth landmarks), 7-pair subset"),

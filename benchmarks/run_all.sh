@@ -14,6 +14,8 @@ CROSS=benchmarks/pairs_tosca_cross.txt
 mkdir -p "$OUT"
 /usr/bin/time -v $ICSKM bench "$DATA/tosca" --jobs 2 -o "$OUT/tosca_auto" 2> >(tee "$OUT/tosca_auto.log" >&2)
 /usr/bin/time -v $ICSKM bench "$DATA/tosca" --preset accurate --jobs 2 -o "$OUT/tosca_accurate" 2> >(tee "$OUT/tosca_accurate.log" >&2)
+$ICSKM bench "$DATA/tosca" --init landmarks:5 --preset accurate --jobs 2 -o "$OUT/tosca_lm5_accurate"
+$ICSKM bench "$DATA/tosca" --method icp --jobs 2 -o "$OUT/tosca_icp"
 $ICSKM bench "$DATA/scape" --jobs 2 -o "$OUT/scape_auto"
 $ICSKM bench "$DATA/scape" --preset accurate --jobs 2 -o "$OUT/scape_accurate"
 $ICSKM bench "$DATA/scape" --preset accurate --allow-symmetry --jobs 2 -o "$OUT/scape_accurate_sym"

@@ -106,9 +106,8 @@ def bijective_refine_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarr
         yield RefineState(it + 1, iters, p2p_xy, p2p_yx, changed, dt)
 
 
-def bijective_refine(*args, **kwargs) -> tuple[np.ndarray, np.ndarray]:
+def bijective_refine(Phi_x, Phi_y, mass_x, mass_y, p2p_xy, p2p_yx, **kwargs) -> tuple[np.ndarray, np.ndarray]:
     """Consume :func:`bijective_refine_iter`; returns the final ``(p2p_xy, p2p_yx)``."""
-    p2p_xy, p2p_yx = args[4], args[5]
-    for st in bijective_refine_iter(*args, **kwargs):
+    for st in bijective_refine_iter(Phi_x, Phi_y, mass_x, mass_y, p2p_xy, p2p_yx, **kwargs):
         p2p_xy, p2p_yx = st.p2p_xy, st.p2p_yx
     return np.asarray(p2p_xy), np.asarray(p2p_yx)

@@ -326,6 +326,16 @@ def _extend(mesh, core, evecs, mass):
     return full, m
 
 
+def _cached(mesh, k: int) -> Spectrum | None:
+    """The cached spectrum of ``mesh`` for ``k`` (already clipped below the vertex count), or None."""
+    from . import cache as _cache
+
+    hit = _cache.load_spectrum(_cache.spectrum_key(mesh.fingerprint, k, SPECTRUM_VERSION), mesh.n_vertices, k)
+    if hit is not None:
+        log.info("%s: spectrum (k=%d) from cache", mesh.name, k)
+    return hit
+
+
 def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | None = 70) -> Spectrum:
     """Eigenpairs of ``mesh`` scaled to unit area, cached on disk.
 
@@ -348,9 +358,8 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
         k = n - 1
     key = _cache.spectrum_key(mesh.fingerprint, k, SPECTRUM_VERSION)
     if cache:
-        hit = _cache.load_spectrum(key, n, k)
+        hit = _cached(mesh, k)
         if hit is not None:
-            log.info("%s: spectrum (k=%d) from cache", mesh.name, k)
             return hit
     t0 = time.perf_counter()
     scale = 1.0 / np.sqrt(mesh.area)
@@ -398,16 +407,13 @@ def compute_spectra(meshes, k: int = 200, *, cache: bool = True, window: int | N
     """
     import os
 
-    from . import cache as _cache
-
     meshes = list(meshes)
     out: list[Spectrum | None] = [None] * len(meshes)
     todo = []
     for i, mesh in enumerate(meshes):
         mesh.check_usable()
-        kk = min(k, mesh.n_vertices - 1)
         t0 = time.perf_counter()
-        hit = _cache.load_spectrum(_cache.spectrum_key(mesh.fingerprint, kk, SPECTRUM_VERSION), mesh.n_vertices, kk) if cache else None
+        hit = _cached(mesh, min(k, mesh.n_vertices - 1)) if cache else None
         if hit is not None:
             out[i] = replace(hit, timings={"load": time.perf_counter() - t0})
         else:

@@ -184,7 +184,6 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     C = np.array(state.C)
     p2p = map_from_C(C, Phi, Phi, method=options.dense_nn)
     orient = probe.score(mesh, p2p[probe.rows])
-    scale = np.sqrt(mesh.area)
     solver = DistanceSolver(mesh.V, mesh.F)
     pts = farthest_point_sampling(mesh.V, n_samples)
     sample_d = solver.between(pts, p2p[pts]) / scale

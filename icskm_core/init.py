@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -248,7 +248,7 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, **kwargs) -> tuple[np.ndarray, dic
 
 def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
                     distortion_slack: float = 1.5, confident: float = 0.5, n_finalists: int = 4, screen_points: int = 2000,
-                    probe_points: int = 12000) -> tuple[Start, dict]:
+                    probe_points: int = 12000, extend: int = 4) -> tuple[Start, dict]:
     """Initial map with no landmarks.
 
     1. *Screen* every sign pattern of the first ``k0`` eigenfunctions (2^k0
@@ -294,16 +294,36 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
         T = T_screen if screen else T_probe
         Phi_y = spec_y.evecs[T]
         last = None
-        for last in iterate(spec_x.evecs, Phi_y, spec_x.evals, spec_y.evals, None, screen_opts if screen else full_opts, C_init=C0):
+        opts = screen_opts if screen else full_opts
+        if len(C0) > opts.k_start:  # a grown pattern: start at its size, or its last signs are lost
+            opts = replace(opts, k_start=min(len(C0), opts.k))
+        for last in iterate(spec_x.evecs, Phi_y, spec_x.evals, spec_y.evals, None, opts, C_init=C0):
             pass
         pr = quick_probe if screen else probe
         image = T[map_from_C(last.C, spec_x.evecs, Phi_y, rows=pr.rows)]
         return {"signs": np.diag(C0).copy(), "label": label, "orientation": pr.score(mesh_y, image),
                 "distortion": last.distortion, "C": last.C, "C0": C0}
 
+    def rank(cands):
+        return sorted(cands, key=lambda r: (r["orientation"] < confident, r["distortion"]))
+
     screened = [try_C(np.diag(np.r_[1.0, d]), "signs", screen=True) for d in itertools.product((1.0, -1.0), repeat=k0)]
-    ranked = sorted(screened, key=lambda r: (r["orientation"] < confident, r["distortion"]))
-    results = [try_C(r["C0"], "signs") for r in ranked[:n_finalists]]
+    ranked = rank(screened)
+    k1 = min(k0 + extend, spec_x.k - 1, spec_y.k - 1, kp - 1)
+    if k1 > k0:
+        # Some shapes (TOSCA's gorillas) have no left-right antisymmetric function among the first k0,
+        # so orientation cannot rank their patterns yet: the best fits grow by k1 - k0 more signs, screened alike.
+        grown = [try_C(np.diag(np.r_[r["signs"], d]), "signs", screen=True)
+                 for r in sorted(screened, key=lambda r: r["distortion"])[:n_finalists]
+                 for d in itertools.product((1.0, -1.0), repeat=k1 - k0)]
+        screened = screened + grown
+        ranked = rank(screened)
+        # a short screen is too coarse to tell their orientation: the grown patterns that fit best
+        # get the full probe whatever their screened orientation
+        seen = {r["signs"].tobytes() for r in ranked[:n_finalists]}
+        ranked = ranked[:n_finalists] + [r for r in sorted(grown, key=lambda r: r["distortion"])
+                                         if r["signs"].tobytes() not in seen][:n_finalists]
+    results = [try_C(r["C0"], "signs") for r in ranked[: 2 * n_finalists]]
     best = _select(results, distortion_slack, confident)
     if best["orientation"] < confident:
         pairs = near_degenerate_pairs(spec_x.evals[: k0 + 1], spec_y.evals[: k0 + 1])

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Iterator, Union
 
 import numpy as np
@@ -131,8 +131,6 @@ def match_iter(
     k = min(options.k, sx.k, sy.k)
     if k < options.k:
         log.warning("using k=%d (the meshes are too small for k=%d)", k, options.k)
-        from dataclasses import replace
-
         options = replace(options, k=k, k_start=None if options.k_start is None else min(options.k_start, k))
 
     t = time.perf_counter()
@@ -144,13 +142,16 @@ def match_iter(
     else:
         start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed)
         info.update(auto, kind="auto")
+        if start.C is not None and options.k_start is not None and len(start.C) > options.k_start:
+            # the schedule must not start below the signs the init fixed (the last may tell left from right)
+            options = replace(options, k_start=min(len(start.C), options.k))
     if start.p2p is None and options.bidirectional:
         start = _init.Start(p2p=start.dense(sx, sy))  # its first target samples pair through a dense map
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
     last = None
     for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, start.p2p, options, C_init=start.C, landmarks=lm,
-                        F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals):
+                        F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals, mass_x=sx.mass):
         yield last
     if options.polish and last is not None:
         t = time.perf_counter()

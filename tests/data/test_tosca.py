@@ -30,3 +30,19 @@ def test_wolf_automatic_init(data):
     res = match(X, Y, PRESETS["default"], init="auto")
     s = _score(X, Y, res.p2p_xy)
     assert s["within_0.05"] >= 90, s
+
+
+def test_automatic_init_finds_the_gorilla_left_right_function(data):
+    """The gorillas' first left-right antisymmetric eigenfunction lies beyond the first six: the
+    init grows its best sign patterns by four more (measured 56 / 85 / 98 within 0.025 / 0.05 / 0.1;
+    without the growth, an orientation-preserving map with 2 % within 0.1)."""
+    from icskm_core import compute_spectrum
+    from icskm_core.init import automatic_start
+
+    X = read_mesh(data / "tosca/meshes/gorilla8.off")
+    Y = read_mesh(data / "tosca/meshes/gorilla1.off")
+    sx, sy = compute_spectrum(X, 30), compute_spectrum(Y, 30)
+    start, info = automatic_start(X, Y, sx, sy)
+    assert len(info["chosen"]) > 7
+    s = _score(X, Y, start.dense(sx, sy))
+    assert s["within_0.1"] >= 90, s

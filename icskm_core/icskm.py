@@ -76,6 +76,13 @@ class Options:
         inverted file (:func:`~icskm_core.nn.nearest_ivf`), about 5-10 times
         faster and equal to the exact answer at >= 99.9 % of vertices in
         ``benchmarks/nn_recall.py``.
+    sampling : {"uniform", "area"}
+        How each iteration draws its ``samples`` source points: uniformly
+        over vertices (the paper), or with probability proportional to the
+        vertex area, so that the sums over the sample estimate the paper's
+        integrals over the surface however unevenly the mesh is sampled
+        (TOSCA's cats: vertex areas vary by a factor of 100).  ``"area"``
+        needs ``mass_x`` in :func:`iterate`.
     polish : int
         Iterations of the bijective refinement run on the final maps
         (:mod:`icskm_core.refine`, every vertex, both directions); 0 = none
@@ -97,6 +104,7 @@ class Options:
     bidirectional: bool = False
     nn_points: int | None = None
     dense_nn: str = "exact"
+    sampling: str = "uniform"
     polish: int = 0
     seed: int = 0
 
@@ -106,6 +114,8 @@ class Options:
             raise ValueError(f"method must be 'icskm' or 'icp', got {self.method!r}")
         if self.dense_nn not in ("exact", "ivf"):
             raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
+        if self.sampling not in ("uniform", "area"):
+            raise ValueError(f"sampling must be 'uniform' or 'area', got {self.sampling!r}")
         if self.nn_points is not None and (not isinstance(self.nn_points, (int, np.integer)) or self.nn_points < 10):
             raise ValueError(f"nn_points must be None or an integer >= 10, got {self.nn_points!r}")
         for name, lo in (("k", 2), ("iters", 1), ("samples", 3), ("polish", 0)):
@@ -334,6 +344,7 @@ def iterate(
     F_x: np.ndarray | None = None,
     V_y: np.ndarray | None = None,
     N_y: np.ndarray | None = None,
+    mass_x: np.ndarray | None = None,
 ) -> Iterator[IterationState]:
     """Run ICSKM, yielding one :class:`IterationState` per iteration.
 
@@ -354,6 +365,8 @@ def iterate(
     F_x : (m, 3) int ndarray, optional
         Source faces; with ``V_y``, ``N_y`` (target positions and vertex
         normals) needed by the orientation filter.
+    mass_x : (n_x,) ndarray, optional
+        Source vertex areas, needed by ``options.sampling == "area"``.
 
     Yields
     ------
@@ -387,8 +400,14 @@ def iterate(
         for c in (2, 1, 0):
             face_of[F_x[:, c]] = np.arange(len(F_x))
 
+    p_draw = None
+    if o.sampling == "area":
+        if mass_x is None or np.shape(mass_x) != (n_x,):
+            raise ValueError(f"sampling='area' needs mass_x of shape ({n_x},)")
+        p_draw = np.asarray(mass_x, float) / float(np.sum(mass_x))
+
     def draw():
-        S = rng.choice(n_x, size=m, replace=False)
+        S = rng.choice(n_x, size=m, replace=False, p=p_draw)
         if o.keep_landmarks and len(lm):
             S = np.setdiff1d(S, lm[:, 0], assume_unique=False)
             S = np.concatenate([lm[:, 0], S])

@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -158,3 +160,28 @@ def test_landmark_functional_map_starts_near_the_truth(blob):
     assert err.mean() < 0.3 * rand.mean()
     with pytest.raises(ValueError, match="at least 3"):
         landmark_fmap(X, Yb, sx, syb, lm[:2])
+
+
+def test_area_sampling_draws_by_vertex_area(blob):
+    """Samples follow ``mass_x``: with all the area on the half of the vertices where the
+    initial map is right, one iteration recovers the identity; drawn uniformly, the
+    scrambled half spoils the fit."""
+    X, Y, sx, sy = blob
+    rng = np.random.default_rng(1)
+    n = X.n_vertices
+    bad = rng.random(n) < 0.5
+    p0 = np.arange(n)
+    p0[bad] = rng.permutation(np.flatnonzero(bad))  # scrambled among themselves
+    mass = np.where(bad, 0.0, 1.0)
+    o = Options(k=20, iters=1, samples=300, beta=0.0)
+
+    def wrong(options):
+        res = run(sx.evecs, sy.evecs, sx.evals, sy.evals, p0, options, mass_x=mass)
+        return np.mean(res.p2p_xy != np.arange(n))
+
+    assert wrong(replace(o, sampling="area")) < 0.02
+    assert wrong(o) > 0.08  # measured 0.16 (area: 0)
+    with pytest.raises(ValueError, match="mass_x"):
+        next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, p0, replace(o, sampling="area")))
+    with pytest.raises(ValueError, match="sampling"):
+        Options(sampling="poisson")

@@ -44,6 +44,16 @@ def position_colours(V: np.ndarray) -> np.ndarray:
     return (255 * np.clip(rgb, 0, 1)).astype(np.uint8)
 
 
+SOFTWARE_GL = ("llvmpipe", "softpipe", "swrast", "OSMesa", "SwiftShader")
+
+
+def software_renderer(view) -> bool:
+    """Whether a view renders through a software OpenGL (Mesa llvmpipe and the like)."""
+    caps = view.ren_win.ReportCapabilities() or ""
+    renderer = next((line for line in caps.splitlines() if "renderer string" in line), "")
+    return any(name.lower() in renderer.lower() for name in SOFTWARE_GL)
+
+
 def _faces(mesh) -> np.ndarray:
     return np.hstack([np.full((mesh.n_faces, 1), 3), mesh.F]).ravel()
 
@@ -97,6 +107,11 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._trees = {}
         self._colour_mode = "texture"
         self._distortion_range = None
+        self._gl_tuned = False
+        self._source_rgb = np.zeros((0, 3), np.uint8)
+        self._run_status = ""
+        self.evaluation = None  # the protocol's figures for the last run's final map, when the truth is known
+        self.evaluate_runs = True
         self.setWindowTitle("ICSKM Studio")
         self.resize(1500, 850)
         self.setAcceptDrops(True)
@@ -162,8 +177,9 @@ class StudioWindow(QtWidgets.QMainWindow):
         run = QtWidgets.QWidget()
         form = QtWidgets.QFormLayout(run)
         self.preset = QtWidgets.QComboBox()
-        self.preset.addItems(["paper", "default"])
-        self.preset.setToolTip("paper: Algorithm 1 as published; default: the measured best recipe (coarse-to-fine k, beta 1)")
+        self.preset.addItems(["paper", "default", "accurate"])
+        self.preset.setToolTip("paper: Algorithm 1 as published; default: the measured best recipe (coarse-to-fine k, beta 1, "
+                               "area-weighted samples); accurate: default plus the bijective refinement of the final maps")
         self.preset.currentTextChanged.connect(lambda name: self._sync_params_from(PRESETS[name]))
         form.addRow("preset", self.preset)
         self.p_k = QtWidgets.QSpinBox(minimum=2, maximum=500)
@@ -175,8 +191,11 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.p_method.addItems(["icskm", "icp"])
         self.p_orient = QtWidgets.QCheckBox("drop flipped triangles")
         self.p_seed = QtWidgets.QSpinBox(minimum=0, maximum=2**31 - 1)
+        self.p_polish = QtWidgets.QSpinBox(minimum=0, maximum=50)
+        self.p_polish.setToolTip("iterations of the bijective refinement after the last ICSKM iteration (0: none)")
         for label, w in (("k", self.p_k), ("iterations", self.p_iters), ("samples", self.p_samples), ("beta", self.p_beta),
-                         ("kernel", self.p_kernel), ("method", self.p_method), ("orientation", self.p_orient), ("seed", self.p_seed)):
+                         ("kernel", self.p_kernel), ("method", self.p_method), ("orientation", self.p_orient), ("seed", self.p_seed),
+                         ("polish", self.p_polish)):
             form.addRow(label, w)
         h = QtWidgets.QHBoxLayout()
         self.run_button = QtWidgets.QPushButton("Run ICSKM")
@@ -448,7 +467,8 @@ class StudioWindow(QtWidgets.QMainWindow):
         view.clear_actors()
         poly = pv.PolyData(np.asarray(mesh.V, float), _faces(mesh))
         if side == "source":
-            poly.point_data["rgb"] = position_colours(mesh.V)
+            self._source_rgb = position_colours(mesh.V)  # the texture every update pulls back
+            poly.point_data["rgb"] = self._source_rgb
         else:
             poly.point_data["rgb"] = np.full((mesh.n_vertices, 3), 200, np.uint8)
         self._actor[side] = view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
@@ -506,7 +526,8 @@ class StudioWindow(QtWidgets.QMainWindow):
             self._err_mesh["target"].point_data["error"][:] = e if e is not None else 0.0
             self._err_mesh["target"].Modified()
         else:
-            self._mesh["target"].point_data["rgb"][:] = position_colours(s.source.V)[s.p2p_yx]
+            rgb = self._source_rgb if len(self._source_rgb) == s.source.n_vertices else position_colours(s.source.V)
+            self._mesh["target"].point_data["rgb"][:] = rgb[s.p2p_yx]
             self._mesh["target"].Modified()
         self.view_target.render()
         self.updates += 1
@@ -607,14 +628,17 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.p_method.setCurrentText(o.method)
         self.p_orient.setChecked(o.orientation_filter)
         self.p_seed.setValue(o.seed)
+        self.p_polish.setValue(o.polish)
         self._k_start = o.k_start
+        self._preset_options = o  # what the panel does not show (sampling, search) comes from the preset
 
     def options_from_panel(self) -> Options:
         k = self.p_k.value()
         k_start = None if self._k_start is None else min(self._k_start, k)
-        return replace(self.session.options, k=k, iters=self.p_iters.value(), samples=self.p_samples.value(),
+        return replace(self._preset_options, k=k, iters=self.p_iters.value(), samples=self.p_samples.value(),
                        beta=self.p_beta.value(), kernel=parse_kernel(self.p_kernel.text()), method=self.p_method.currentText(),
-                       orientation_filter=self.p_orient.isChecked(), seed=self.p_seed.value(), k_start=k_start)
+                       orientation_filter=self.p_orient.isChecked(), seed=self.p_seed.value(), k_start=k_start,
+                       polish=self.p_polish.value())
 
     # ------------------------------------------------------------- running
     def _busy(self, busy: bool):
@@ -643,38 +667,56 @@ class StudioWindow(QtWidgets.QMainWindow):
         init = "landmarks" if len(pairs) >= 3 else "auto"
         if s.p2p_xy is not None and len(s.p2p_xy) == s.source.n_vertices:
             init = np.array(s.p2p_xy)  # warm start from the map shown
-        self.progress.setRange(0, opts.iters)
+        self.progress.setRange(0, opts.iters + opts.polish)
         self.progress.setValue(0)
         self._busy(True)
         self.status.setText("computing spectra...")
         source, target = s.source, s.target
         want_distortion = not s.ground_truth_known()
+        want_geodesic = s.ground_truth_known() and self.evaluate_runs
+        self.evaluation = None
         self._distortion_range = None
 
         @thread_worker
         def work():
             from icskm_core.distortion import per_vertex_distortion
+            from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
             from icskm_core.icskm import maps_from_C
 
             spectra = []
+            last_distortion, last_k, last_map, t_run = float("nan"), opts.k, None, time.perf_counter()
             anchors = np.random.default_rng(0).choice(target.n_vertices, size=min(300, target.n_vertices), replace=False)
+
+            def distortion_map(p2p_yx, k):  # shown in place of the error when there is no ground truth
+                if not want_distortion or len(spectra) < 2:
+                    return None
+                sx, sy = spectra
+                return per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k], p2p_yx, anchors,
+                                             opts.kernel)
+
             for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
                 if isinstance(ev, IterationState):
                     if len(spectra) == 2:  # the display needs every iteration's dense maps: the fast search
                         p2p_xy, p2p_yx = maps_from_C(np.asarray(ev.C), spectra[0].evecs, spectra[1].evecs, method="ivf")
                     else:
                         p2p_xy, p2p_yx = ev.maps()
-                    dmap = None
-                    if want_distortion and len(spectra) == 2:
-                        sx, sy = spectra
-                        k = ev.k
-                        dmap = per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k],
-                                                     p2p_yx, anchors, opts.kernel)
-                    yield ("iteration", ev.iteration, ev.n_iterations, ev.distortion, p2p_xy, p2p_yx, ev.elapsed, dmap)
+                    last_distortion, last_k, last_map = ev.distortion, ev.k, p2p_xy
+                    yield ("iteration", ev.iteration, ev.n_iterations + opts.polish, ev.distortion, p2p_xy, p2p_yx,
+                           ev.elapsed, distortion_map(p2p_yx, ev.k))
+                elif ev.name == "polish":
+                    r = ev.payload  # a RefineState: both maps refined on every vertex
+                    last_map = r.p2p_xy
+                    yield ("iteration", opts.iters + r.iteration, opts.iters + r.n_iterations, last_distortion, r.p2p_xy,
+                           r.p2p_yx, time.perf_counter() - t_run, distortion_map(r.p2p_yx, last_k))
                 else:
                     if ev.name == "spectrum":
                         spectra.append(ev.payload)
                     yield ("phase", f"{ev.name}: {ev.detail}")
+            if want_geodesic and last_map is not None:
+                # the benchmark's figure for the map shown: geodesic error at 1024 evenly spread samples
+                yield ("phase", "evaluating: geodesic error at 1024 samples")
+                pts = ProtocolSamples.for_mesh(source).points
+                yield ("evaluation", summarise(geodesic_errors(target, last_map, pts, pts)))
 
         self._launch(work(), self._on_progress, self._on_run_finished)
 
@@ -695,15 +737,27 @@ class StudioWindow(QtWidgets.QMainWindow):
         if item[0] == "phase":
             self.status.setText(item[1] + "...")
             return
+        if item[0] == "evaluation":
+            self.evaluation = item[1]
+            self.status.setText(self._run_status + "\n" + self._evaluation_line())
+            return
         _, it, n, dist, p2p_xy, p2p_yx, elapsed, dmap = item
         self.session.set_result(p2p_xy, p2p_yx, it, dist, elapsed, dmap)
         self.progress.setValue(it)
         eta = elapsed / it * (n - it)
-        self.status.setText(f"iteration {it}/{n}  distortion {dist:.3e}  elapsed {elapsed:.1f}s  ETA {eta:.1f}s")
+        iters = self.session.options.iters
+        step = f"iteration {it}/{iters}" if it <= iters else f"polish {it - iters}/{n - iters}"
+        self._run_status = f"{step}  distortion {dist:.3e}  elapsed {elapsed:.1f}s  ETA {eta:.1f}s"
+        self.status.setText(self._run_status)
         if self.frames_dir is not None:
             self.frames_dir.mkdir(parents=True, exist_ok=True)
             self.screenshot(self.frames_dir / f"frame_{it:03d}.png")
             self.frame_rendered.emit(it)
+
+    def _evaluation_line(self) -> str:
+        e = self.evaluation
+        return (f"geodesic error at 1024 samples (truth: vertex i -> vertex i): {e['within_0.025']:.1f} / "
+                f"{e['within_0.05']:.1f} / {e['within_0.1']:.1f} % within 0.025 / 0.05 / 0.1, mean {e['mean']:.4f}")
 
     def _on_error(self, exc):
         self.show_error(str(exc) if isinstance(exc, InputError) else f"run failed: {exc!r}")
@@ -713,9 +767,11 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._busy(False)
         if self.last_error is None:
             n = len(self.session.frames)
-            done = n and n == self.session.options.iters
-            self.status.setText((self.status.text().split("  ETA")[0] + ("  done" if done else "  cancelled: last map kept"))
-                                if n else "stopped before the first iteration")
+            done = n and n == self.session.options.iters + self.session.options.polish
+            text = self._run_status.split("  ETA")[0] + ("  done" if done else "  cancelled: last map kept")
+            if self.evaluation is not None:
+                text += "\n" + self._evaluation_line()
+            self.status.setText(text if n else "stopped before the first iteration")
         self._arm_replay()
         self.run_finished.emit()
 
@@ -785,6 +841,17 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._worker = None
         self._busy(False)
         self.symmetry_finished.emit()
+
+    def showEvent(self, event):
+        super().showEvent(event)
+        if not self._gl_tuned:
+            self._gl_tuned = True
+            # Multisampling costs a software renderer 3-6x per frame (david0, 52k vertices: ~240 ms -> ~40-80 ms
+            # on the 2-core VM under llvmpipe), which would stall the GUI thread on every update.
+            for view in (self.view_source, self.view_target):
+                if software_renderer(view):
+                    view.ren_win.SetMultiSamples(0)
+                    log.info("software OpenGL: multisampling off")
 
     def closeEvent(self, event):
         if self._worker is not None:

@@ -56,6 +56,38 @@ def test_run_on_demo_pair_updates_every_iteration(window, qtbot):
 
     np.testing.assert_array_equal(rgb, position_colours(window.session.source.V)[window.session.p2p_yx])
     assert max(window.update_seconds) < 0.5
+    # the truth is known: the run ends with the protocol's geodesic figures for the final map
+    from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
+
+    X, Y = window.session.source, window.session.target
+    pts = ProtocolSamples.for_mesh(X).points
+    assert window.evaluation == summarise(geodesic_errors(Y, p, pts, pts))
+    assert "geodesic error at 1024 samples" in window.status.text() and "done" in window.status.text()
+
+
+def test_polish_iterations_arrive_as_frames_after_the_iterations(window, qtbot):
+    window.p_polish.setValue(2)
+    _run(window, qtbot)
+    frames = window.session.frames
+    assert [f.iteration for f in frames] == list(range(1, 9)) and window.progress.maximum() == 8
+    assert "polish 2/2" in window.status.text() and "done" in window.status.text()
+    np.testing.assert_array_equal(window.session.p2p_yx, frames[-1].p2p_yx)
+    rgb = window._mesh["target"].point_data["rgb"]
+    from app.window import position_colours
+
+    np.testing.assert_array_equal(rgb, position_colours(window.session.source.V)[frames[-1].p2p_yx])
+
+
+def test_presets_set_what_the_panel_does_not_show(window):
+    from icskm_core import PRESETS
+
+    window.preset.setCurrentText("accurate")
+    o = window.options_from_panel()
+    assert window.p_polish.value() == PRESETS["accurate"].polish > 0
+    assert (o.sampling, o.dense_nn, o.nn_points) == (PRESETS["accurate"].sampling, "ivf", PRESETS["accurate"].nn_points)
+    window.preset.setCurrentText("paper")
+    o = window.options_from_panel()
+    assert o == PRESETS["paper"]
 
 
 def test_replay_slider_and_error_map(window, qtbot):

@@ -5,9 +5,11 @@
     2000 samples, beta = 0.1, GPS).
 ``default``
     The recipe measured best on the TOSCA pairs tried: the same algorithm
-    with a coarse-to-fine schedule for k (10 -> 200) and beta = 1 (the
-    notes measured the literal recipe short of the paper on cat0 -> cat6;
-    BENCHMARKS.md has this preset's figures).
+    with a coarse-to-fine schedule for k (10 -> 200), beta = 1 (the notes
+    measured the literal recipe short of the paper on cat0 -> cat6) and
+    samples drawn by vertex area (45 TOSCA pairs, automatic init: 80.5 / 94.4
+    within 0.025 / 0.05, against 78.6 / 93.0 drawn uniformly; BENCHMARKS.md
+    has this preset's figures).
     For speed, the sample's images between iterations are searched among
     2000 random target vertices, and the dense maps by an inverted file
     (both measured not to change the accuracy; see BENCHMARKS.md).
@@ -25,6 +27,6 @@ __all__ = ["PRESETS"]
 
 PRESETS: dict[str, Options] = {
     "paper": Options(),
-    "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf"),
-    "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", polish=3),
+    "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area"),
+    "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3),
 }

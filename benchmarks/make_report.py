@@ -87,10 +87,17 @@ def main() -> None:
     for key in ("tosca_auto", "tosca_accurate"):
         log = bench / f"{key}.log"
         if log.exists():
-            for line in log.read_text().splitlines():
-                if "Elapsed (wall clock)" in line:
-                    L.append(f"The 45-pair `{key.split('_')[1].replace('auto', 'default')}` run took {line.rsplit(' ', 1)[1]} wall "
-                             "(GNU time, [h:]mm:ss) with `--jobs 2`, the spectra already in the cache from earlier runs.")
+            preset = key.split('_')[1].replace('auto', 'default')
+            lines = log.read_text().splitlines()
+            gnu = [ln for ln in lines if "Elapsed (wall clock)" in ln]
+            own = [ln for ln in lines if ln.startswith("[45/45]") and "elapsed" in ln]
+            if gnu:
+                L.append(f"The 45-pair `{preset}` run took {gnu[-1].rsplit(' ', 1)[1]} wall "
+                         "(GNU time, [h:]mm:ss) with `--jobs 2`, the spectra already in the cache from earlier runs.")
+            elif own:
+                secs = float(own[-1].rsplit("elapsed ", 1)[1].rstrip("s)"))
+                L.append(f"The 45-pair `{preset}` run took {secs / 60:.1f} min wall (the bench's own clock) with "
+                         "`--jobs 2`, the spectra already in the cache from earlier runs.")
     L.append("")
     for key, name in RUNS + CROSS:
         png = bench / key / "curve.png"
@@ -123,23 +130,34 @@ def main() -> None:
         best = summaries.get("tosca_accurate") or summaries["tosca_auto"]
         paper = PAPER["ICSKM (paper, Table II)"]
         got = [best["pooled"][f"within_{t:g}"] for t in T]
-        gor = [k for k in ref if k[0].startswith("gorilla") and ref[k][1] < 20]
+        failed = [k for k in ref if ref[k][1] < 20]
         L += ["", "### Where this falls short of the paper, and why", "",
               f"The best run here (`{'accurate' if 'tosca_accurate' in summaries else 'default'}`) is short of the paper's "
-              "Table II by " + " / ".join(f"{p - g:.1f}" for p, g in zip(paper, got)) + " points at 0.025 / 0.05 / 0.1 / 0.15.", ""]
-        if gor:
-            L.append(f"- {len(gor)} gorilla pair(s) fail completely ({', '.join(f'{a} -> {b}' for a, b in gor)}): the automatic "
-                     "initialisation (sign patterns of the first six eigenfunctions, an orientation probe, kernel distortion) "
-                     "picks a candidate that fits the first functions and keeps orientation yet is wrong almost everywhere. "
-                     "Refining every finalist to the end does not settle it: on gorilla8 -> gorilla1 the kernel distortion of "
-                     "the wrong (front/back-turned) map, of the mirror image and of the true map are within 1 % of each other, "
-                     f"so no candidate-ranking rule tried here separates them. These pairs are {100 * len(gor) / len(ref):.1f} % "
-                     "of all samples.")
-        L += ["- The cat class is weak at 0.025 / 0.05: one region (typically a pair of legs) is swapped in the initial "
-              "map and the refinement does not recover it.",
-              "- The rest is precision at the finest threshold: on the pairs whose map is right everywhere, the `accurate` "
-              "stage gains 2-5 points at 0.025; ground-truth C at k = 200 reaches 99.6 % there (the notes), so the "
-              "limit is the estimate of C, not the basis.", ""]
+              "Table II by " + " / ".join(f"{p - g:.1f}" for p, g in zip(paper, got)) + " points at 0.025 / 0.05 / 0.1 / 0.15 "
+              "(a negative figure: ahead of it).", ""]
+        if failed:
+            L.append(f"- {len(failed)} pair(s) fail completely ({', '.join(f'{a} -> {b}' for a, b in failed)}): the automatic "
+                     f"initialisation picked a wrong candidate. They are {100 * len(failed) / len(ref):.1f} % of all samples.")
+        cats = [v for k, v in ref.items() if k[0].startswith("cat")]
+        if cats:
+            mc = [sum(v[i] for v in cats) / len(cats) for i in range(3)]
+            line = (f"- The cats ({len(cats)} of the {len(ref)} pairs) average {mc[0]:.1f} / {mc[1]:.1f} / {mc[2]:.1f} within "
+                    "0.025 / 0.05 / 0.1: their maps are right everywhere but imprecise.")
+            p = bench / "drift_from_truth.json"
+            if p.exists():
+                dr = json.loads(p.read_text())
+                parts = []
+                for r in dr["rows"]:
+                    c = r["within_0.025_0.05_0.1"]
+                    first, last = c[min(c, key=int)], c[max(c, key=int)]
+                    parts.append(f"{r['variant']}: {first[0]:.1f} -> {last[0]:.1f}")
+                line += (f" Started from the true map ({dr['pair']}, `benchmarks/drift_from_truth.py`), the iterations drift away "
+                         "from it: % within 0.025 after the first and the last of 45 iterations at k = 200, "
+                         + "; ".join(parts) + ". The closest-point alternation (ICSKM and ICP alike) has its fixed point "
+                         "away from the truth on these poses, whatever the start; the ground-truth C at k = 200 reaches 99.6 % "
+                         "(the notes), so the basis is not the limit.")
+            L.append(line)
+        L += ["- Elsewhere the rest is precision at the finest threshold; the `accurate` stage gains 1-3 points there.", ""]
         lm = summaries.get("tosca_lm5_accurate_subset") or summaries.get("tosca_lm5_subset")
         pf = summaries.get("tosca_pyfm_subset")
         if lm and pf:
@@ -233,8 +251,11 @@ def main() -> None:
               f"{t['iterations']} iterations in {t['wall_s']:.0f} s: the GUI thread was blocked at most {t['max_gui_block_ms']:.0f} ms "
               f"(99th percentile {t['p99_gui_block_ms']:.0f} ms); each of the {t['updates']} per-iteration updates rendered in at most "
               f"{t['max_update_ms']:.0f} ms (median {t['median_update_ms']:.0f} ms). The targets are 100 ms and 50 ms: "
-              "**not met** here. The views are drawn by Mesa's software rasteriser under Xvfb (no GPU on this machine); "
-              "the render of the 52k-vertex target view is most of each block.", ""]
+              + ("met." if t["max_gui_block_ms"] < 100 and t["max_update_ms"] < 50 else
+                 f"block {'met' if t['max_gui_block_ms'] < 100 else '**not met**'}, update "
+                 f"{'met' if t['max_update_ms'] < 50 else '**not met**'}.")
+              + " The views are drawn by Mesa's software rasteriser (llvmpipe) under Xvfb (no GPU on this machine), "
+              "with multisampling off (the studio turns it off on a software renderer).", ""]
 
     p = bench / "nn_recall.txt"
     if p.exists():

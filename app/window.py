@@ -83,7 +83,8 @@ class EnergyPlot(QtWidgets.QWidget):
         y = [max(h[1], 1e-16) for h in history]
         self.line.set_data(x, y)
         if x:
-            self.ax.set_yscale("log")
+            if self.ax.get_yscale() != "log":
+                self.ax.set_yscale("log")
             self.ax.set_xlim(0, max(x) + 1)
             self.ax.set_ylim(min(y) / 1.5, max(y) * 1.5)
         self.canvas.draw_idle()

@@ -27,6 +27,7 @@ $ICSKM bench "$DATA/tosca" --pairs $SUB --method icp --jobs 2 -o "$OUT/tosca_icp
 $ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --jobs 2 -o "$OUT/tosca_lm5_subset"
 $ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --preset accurate --jobs 2 -o "$OUT/tosca_lm5_accurate_subset"
 $ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --method pyfm-zoomout --jobs 2 -o "$OUT/tosca_pyfm_subset"
+$PY benchmarks/drift_from_truth.py "$OUT"
 $PY benchmarks/symmetry_tosca.py "$OUT"
 $PY benchmarks/speed_david.py "$OUT"
 xvfb-run -a $PY benchmarks/studio_latency.py "$OUT"

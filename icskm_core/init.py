@@ -255,10 +255,17 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
        diagonal C's; value distributions are too weak a cue to fix any sign)
        with a cheap ICP probe against ``screen_points`` random target
        vertices.
-    2. The ``n_finalists`` best (orientation first, see :func:`_select`) get
-       a full probe: coarse-to-fine ICP to ``k_probe`` against
-       ``probe_points`` random target vertices.
-    3. If no finalist clearly preserves orientation, near-degenerate
+    2. *Grow* the ``n_finalists`` best fits by the signs of ``extend`` more
+       eigenfunctions (2^extend patterns each), screened alike: a shape's
+       first left-right antisymmetric function may lie beyond the first
+       ``k0`` (TOSCA's gorillas: the ninth or tenth), and without it no
+       pattern can be told from its mirror image.
+    3. The ``n_finalists`` best of all screened (orientation first, see
+       :func:`_select`) and the ``n_finalists`` best-fitting grown patterns
+       get a full probe: coarse-to-fine ICP to ``k_probe`` against
+       ``probe_points`` random target vertices, starting at the pattern's
+       size.
+    4. If no finalist clearly preserves orientation, near-degenerate
        eigenvalue pairs may have mixed their eigenfunctions by a rotation no
        sign pattern expresses: their 2 x 2 blocks are tried at multiples of
        45 degrees.
@@ -309,6 +316,7 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
 
     screened = [try_C(np.diag(np.r_[1.0, d]), "signs", screen=True) for d in itertools.product((1.0, -1.0), repeat=k0)]
     ranked = rank(screened)
+    finalists = ranked[:n_finalists]
     k1 = min(k0 + extend, spec_x.k - 1, spec_y.k - 1, kp - 1)
     if k1 > k0:
         # Some shapes (TOSCA's gorillas) have no left-right antisymmetric function among the first k0,
@@ -317,13 +325,12 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
                  for r in sorted(screened, key=lambda r: r["distortion"])[:n_finalists]
                  for d in itertools.product((1.0, -1.0), repeat=k1 - k0)]
         screened = screened + grown
-        ranked = rank(screened)
+        finalists = rank(screened)[:n_finalists]
         # a short screen is too coarse to tell their orientation: the grown patterns that fit best
-        # get the full probe whatever their screened orientation
-        seen = {r["signs"].tobytes() for r in ranked[:n_finalists]}
-        ranked = ranked[:n_finalists] + [r for r in sorted(grown, key=lambda r: r["distortion"])
-                                         if r["signs"].tobytes() not in seen][:n_finalists]
-    results = [try_C(r["C0"], "signs") for r in ranked[: 2 * n_finalists]]
+        # get the full probe too, whatever their screened orientation
+        seen = {r["signs"].tobytes() for r in finalists}
+        finalists += [r for r in sorted(grown, key=lambda r: r["distortion"]) if r["signs"].tobytes() not in seen][:n_finalists]
+    results = [try_C(r["C0"], "signs") for r in finalists]
     best = _select(results, distortion_slack, confident)
     if best["orientation"] < confident:
         pairs = near_degenerate_pairs(spec_x.evals[: k0 + 1], spec_y.evals[: k0 + 1])

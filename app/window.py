@@ -847,8 +847,8 @@ class StudioWindow(QtWidgets.QMainWindow):
         super().showEvent(event)
         if not self._gl_tuned:
             self._gl_tuned = True
-            # Multisampling costs a software renderer 3-6x per frame (david0, 52k vertices: ~240 ms -> ~40-80 ms
-            # on the 2-core VM under llvmpipe), which would stall the GUI thread on every update.
+            # Multisampling costs a software renderer several times per frame (david12's view under llvmpipe on
+            # the 2-core VM, the machine busy: 240-470 ms per update with 4 samples, 76-80 ms without).
             for view in (self.view_source, self.view_target):
                 if software_renderer(view):
                     view.ren_win.SetMultiSamples(0)

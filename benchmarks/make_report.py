@@ -98,6 +98,13 @@ def main() -> None:
                 secs = float(own[-1].rsplit("elapsed ", 1)[1].rstrip("s)"))
                 L.append(f"The 45-pair `{preset}` run took {secs / 60:.1f} min wall (the bench's own clock) with "
                          "`--jobs 2`, the spectra already in the cache from earlier runs.")
+    icp, auto = summaries.get("tosca_icp"), summaries.get("tosca_auto")
+    if icp and auto:
+        a_, b_ = auto["pooled"], icp["pooled"]
+        ahead = [f"{t:g}" for t in T if b_[f"within_{t:g}"] > a_[f"within_{t:g}"]]
+        L.append("The ICP baseline shares everything with `default` (init, schedule, samples, search) but the kernel "
+                 "weights: " + (f"it is ahead of ICSKM at {', '.join(ahead)} on these pairs, so the kernel weighting "
+                                "does not pay here." if ahead else "ICSKM is ahead of it at every threshold."))
     L.append("")
     for key, name in RUNS + CROSS:
         png = bench / key / "curve.png"
@@ -152,7 +159,7 @@ def main() -> None:
                     first, last = c[min(c, key=int)], c[max(c, key=int)]
                     parts.append(f"{r['variant']}: {first[0]:.1f} -> {last[0]:.1f}")
                 line += (f" Started from the true map ({dr['pair']}, `benchmarks/drift_from_truth.py`), the iterations drift away "
-                         "from it: % within 0.025 after the first and the last of 45 iterations at k = 200, "
+                         "from it (% within 0.025 after the first and the last of 45 iterations): "
                          + "; ".join(parts) + ". The closest-point alternation (ICSKM and ICP alike) has its fixed point "
                          "away from the truth on these poses, whatever the start; the ground-truth C at k = 200 reaches 99.6 % "
                          "(the notes), so the basis is not the limit.")
@@ -162,16 +169,16 @@ def main() -> None:
         pf = summaries.get("tosca_pyfm_subset")
         if lm and pf:
             a_, b_ = lm["pooled"], pf["pooled"]
-            beats = all(a_[f"within_{t:g}"] >= b_[f"within_{t:g}"] for t in T[:2])
+            ours = [t for t in T if a_[f"within_{t:g}"] > b_[f"within_{t:g}"]]
+            theirs = [t for t in T if b_[f"within_{t:g}"] > a_[f"within_{t:g}"]]
+            fig = lambda s_: " / ".join(f"{s_[f'within_{t:g}']:.1f}" for t in T)  # noqa: E731
             L += [f"From the same 5 ground-truth landmarks (7-pair subset), ICSKM `{'accurate' if 'tosca_lm5_accurate_subset' in summaries else 'default'}` "
-                  f"scores {a_['within_0.025']:.1f} / {a_['within_0.05']:.1f} against pyFM ZoomOut's "
-                  f"{b_['within_0.025']:.1f} / {b_['within_0.05']:.1f} within 0.025 / 0.05: "
-                  + ("ICSKM is ahead." if beats else
-                     f"**pyFM is ahead** there, by {b_['within_0.025'] - a_['within_0.025']:.1f} / "
-                     f"{b_['within_0.05'] - a_['within_0.05']:.1f} points; ICSKM is ahead at 0.1 / 0.15 "
-                     f"({a_['within_0.1']:.1f} / {a_['within_0.15']:.1f} against {b_['within_0.1']:.1f} / {b_['within_0.15']:.1f}). "
-                     "Both start from a functional map fitted to landmark descriptors (ours: geodesic-distance "
-                     "functions of the landmarks, `init.landmark_fmap`; pyFM: WKS and landmark descriptors)."), ""]
+                  f"scores {fig(a_)} against pyFM ZoomOut's {fig(b_)} within 0.025 / 0.05 / 0.1 / 0.15: "
+                  + ("ICSKM is ahead at every threshold. " if not theirs else
+                     f"ICSKM is ahead at {', '.join(f'{t:g}' for t in ours) or 'none'}, **pyFM at "
+                     f"{', '.join(f'{t:g}' for t in theirs)}**. ")
+                  + "Both start from a functional map fitted to landmark descriptors (ours: geodesic-distance "
+                     "functions of the landmarks, `init.landmark_fmap`; pyFM: WKS and landmark descriptors).", ""]
 
     cross = {k: json.loads((bench / k / "summary.json").read_text()) for k, _ in CROSS if (bench / k / "summary.json").exists()}
     if cross:

@@ -81,8 +81,8 @@ class Options:
         over vertices (the paper), or with probability proportional to the
         vertex area, so that the sums over the sample estimate the paper's
         integrals over the surface however unevenly the mesh is sampled
-        (TOSCA's cats: vertex areas vary by a factor of 100).  ``"area"``
-        needs ``mass_x`` in :func:`iterate`.
+        (TOSCA's cats: the vertex areas' coefficient of variation is 1.1).
+        ``"area"`` needs ``mass_x`` in :func:`iterate`.
     polish : int
         Iterations of the bijective refinement run on the final maps
         (:mod:`icskm_core.refine`, every vertex, both directions); 0 = none

@@ -404,7 +404,11 @@ def iterate(
     if o.sampling == "area":
         if mass_x is None or np.shape(mass_x) != (n_x,):
             raise ValueError(f"sampling='area' needs mass_x of shape ({n_x},)")
-        p_draw = np.asarray(mass_x, float) / float(np.sum(mass_x))
+        w = np.asarray(mass_x, float)
+        w = np.where(np.isfinite(w) & (w > 0), w, 0.0)  # unreferenced vertices have no area: never drawn
+        if w.sum() > 0:
+            p_draw = w / w.sum()
+            m = min(m, int(np.count_nonzero(w)))
 
     def draw():
         S = rng.choice(n_x, size=m, replace=False, p=p_draw)

@@ -181,6 +181,8 @@ def test_area_sampling_draws_by_vertex_area(blob):
 
     assert wrong(replace(o, sampling="area")) < 0.02
     assert wrong(o) > 0.08  # measured 0.16 (area: 0)
+    # more samples asked for than vertices with area (unreferenced vertices have none): all of those
+    assert wrong(replace(o, sampling="area", samples=10 * n)) < 0.02
     with pytest.raises(ValueError, match="mass_x"):
         next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, p0, replace(o, sampling="area")))
     with pytest.raises(ValueError, match="sampling"):

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .icskm import SAMPLING
 
 log = logging.getLogger("icskm")
 
@@ -74,7 +75,7 @@ def _add_algorithm_args(p):
     g.add_argument("--k-start", type=_positive_int, help="coarse-to-fine: first k (omit for fixed k)")
     g.add_argument("--fixed-k", action="store_true", help="no coarse-to-fine schedule")
     g.add_argument("--orientation-filter", action="store_true", default=None, help="drop sample pairs whose triangles flip")
-    g.add_argument("--sampling", choices=["uniform", "area"],
+    g.add_argument("--sampling", choices=SAMPLING,
                    help="draw each iteration's samples uniformly over vertices (paper) or by vertex area")
     g.add_argument("--polish", type=_nonneg_int, help="iterations of bijective refinement of the final maps (0: none)")
     g.add_argument("--seed", type=int, help="random seed (default 0)")
@@ -400,7 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--iters", type=_positive_int)
     b.add_argument("--samples", type=_positive_int)
     b.add_argument("--beta", type=_nonneg_float)
-    b.add_argument("--sampling", choices=["uniform", "area"], help="how each iteration draws its samples (default: the preset's)")
+    b.add_argument("--sampling", choices=SAMPLING, help="how each iteration draws its samples (default: the preset's)")
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--geodesic", choices=["heat", "exact"], default="heat")
     b.add_argument("--allow-symmetry", action="store_true",

@@ -30,7 +30,9 @@ from .nn import nearest, nearest_both, nearest_ivf
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Options", "IterationState", "Result", "kernel_weights", "penalty", "solve_C", "iterate", "run", "map_from_C"]
+SAMPLING = ("uniform", "area")  # how an iteration draws its sample: Options.sampling
+
+__all__ = ["SAMPLING", "Options", "IterationState", "Result", "kernel_weights", "penalty", "solve_C", "iterate", "run", "map_from_C"]
 
 
 @dataclass(frozen=True)
@@ -114,7 +116,7 @@ class Options:
             raise ValueError(f"method must be 'icskm' or 'icp', got {self.method!r}")
         if self.dense_nn not in ("exact", "ivf"):
             raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
-        if self.sampling not in ("uniform", "area"):
+        if self.sampling not in SAMPLING:
             raise ValueError(f"sampling must be 'uniform' or 'area', got {self.sampling!r}")
         if self.nn_points is not None and (not isinstance(self.nn_points, (int, np.integer)) or self.nn_points < 10):
             raise ValueError(f"nn_points must be None or an integer >= 10, got {self.nn_points!r}")

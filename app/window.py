@@ -484,6 +484,13 @@ class StudioWindow(QtWidgets.QMainWindow):
         view.reset_camera()
         view.render()
 
+    def _texture(self) -> np.ndarray:
+        """The source's per-vertex texture (computed once per source mesh)."""
+        V = self.session.source.V
+        if len(self._source_rgb) != len(V):
+            self._source_rgb = position_colours(V)
+        return self._source_rgb
+
     def _error_title(self, side):
         if side == "source":
             return "d(x, mirror x) / sqrt(area)"
@@ -527,8 +534,7 @@ class StudioWindow(QtWidgets.QMainWindow):
             self._err_mesh["target"].point_data["error"][:] = e if e is not None else 0.0
             self._err_mesh["target"].Modified()
         else:
-            rgb = self._source_rgb if len(self._source_rgb) == s.source.n_vertices else position_colours(s.source.V)
-            self._mesh["target"].point_data["rgb"][:] = rgb[s.p2p_yx]
+            self._mesh["target"].point_data["rgb"][:] = self._texture()[s.p2p_yx]
             self._mesh["target"].Modified()
         self.view_target.render()
         self.updates += 1
@@ -823,7 +829,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         view = self.view_target
         view.clear_actors()
         poly = pv.PolyData(np.asarray(s.source.V, float), _faces(s.source))
-        poly.point_data["rgb"] = position_colours(s.source.V)[result.p2p]
+        poly.point_data["rgb"] = self._texture()[result.p2p]
         view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
         view.add_text("source, texture pulled through its symmetry (mirrored)", font_size=9, name="title")
         self._actor.pop("target", None)

@@ -117,7 +117,7 @@ class Options:
         if self.dense_nn not in ("exact", "ivf"):
             raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
         if self.sampling not in SAMPLING:
-            raise ValueError(f"sampling must be 'uniform' or 'area', got {self.sampling!r}")
+            raise ValueError(f"sampling must be one of {SAMPLING}, got {self.sampling!r}")
         if self.nn_points is not None and (not isinstance(self.nn_points, (int, np.integer)) or self.nn_points < 10):
             raise ValueError(f"nn_points must be None or an integer >= 10, got {self.nn_points!r}")
         for name, lo in (("k", 2), ("iters", 1), ("samples", 3), ("polish", 0)):
@@ -128,6 +128,14 @@ class Options:
             raise ValueError(f"beta must be a non-negative number, got {self.beta!r}")
         if self.k_start is not None and not (1 <= self.k_start <= self.k):
             raise ValueError(f"k_start must be in [1, k={self.k}], got {self.k_start!r}")
+
+    def starting_at(self, k0: int) -> "Options":
+        """These options with the coarse-to-fine schedule starting at no fewer
+        than ``k0`` functions, so that a ``C_init`` of size ``k0`` keeps all its
+        rows (the last signs of an initial pattern may tell left from right)."""
+        if self.k_start is None or k0 <= self.k_start:
+            return self
+        return replace(self, k_start=min(k0, self.k))
 
     def k_at(self, it: int) -> int:
         """k used at iteration ``it`` (0-based)."""

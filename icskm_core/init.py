@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 import logging
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -301,9 +301,7 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
         T = T_screen if screen else T_probe
         Phi_y = spec_y.evecs[T]
         last = None
-        opts = screen_opts if screen else full_opts
-        if len(C0) > opts.k_start:  # a grown pattern: start at its size, or its last signs are lost
-            opts = replace(opts, k_start=min(len(C0), opts.k))
+        opts = (screen_opts if screen else full_opts).starting_at(len(C0))  # a grown pattern keeps its last signs
         for last in iterate(spec_x.evecs, Phi_y, spec_x.evals, spec_y.evals, None, opts, C_init=C0):
             pass
         pr = quick_probe if screen else probe

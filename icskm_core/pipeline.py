@@ -142,9 +142,8 @@ def match_iter(
     else:
         start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed)
         info.update(auto, kind="auto")
-        if start.C is not None and options.k_start is not None and len(start.C) > options.k_start:
-            # the schedule must not start below the signs the init fixed (the last may tell left from right)
-            options = replace(options, k_start=min(len(start.C), options.k))
+        if start.C is not None:
+            options = options.starting_at(len(start.C))  # none of the signs the init fixed is dropped
     if start.p2p is None and options.bidirectional:
         start = _init.Start(p2p=start.dense(sx, sy))  # its first target samples pair through a dense map
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})

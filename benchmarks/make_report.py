@@ -244,11 +244,30 @@ def main() -> None:
         L += ["## Intrinsic symmetry (self-maps)", "",
               "Symmetric landmark pairs of `<class>.sym.info` sent within 0.05 sqrt(area) of their partner (both directions), "
               "axis landmarks within 0.05 of themselves.", "",
-              "| shape | vertices | pairs within 0.05 | axis within 0.05 | orientation | seconds (eigenpairs cached) |", "|---|---|---|---|---|---|"]
+              "Each annotated pair is also checked against the rest of the annotation (`evaluate.trilaterate_mirrors`): the "
+              "mirror image of a landmark under an isometric symmetry is the point whose geodesic distances to the other "
+              "landmarks equal the landmark's own distances to their partners. *Off* counts the pair directions whose "
+              "annotated partner lies more than 0.05 from that point; *consistent* scores the map on the others.", "",
+              "| shape | vertices | pairs within 0.05 | off | consistent pairs within 0.05 | axis within 0.05 | orientation "
+              "| seconds (eigenpairs cached) |", "|---|---|---|---|---|---|---|---|"]
+        short = []
         for r in t["rows"]:
             ax = "n/a" if r["axis_within_0.05"] is None else f"{r['axis_within_0.05']:.0f} %"
-            L.append(f"| {r['shape']} | {r['vertices']} | {r['pairs_within_0.05']:.0f} % of {2 * r['n_pairs']} | {ax} | "
+            off = 2 * r["n_pairs"] - r["consistent_directions"]
+            L.append(f"| {r['shape']} | {r['vertices']} | {r['pairs_within_0.05']:.0f} % of {2 * r['n_pairs']} | {off} | "
+                     f"{r['consistent_pairs_within_0.05']:.0f} % of {r['consistent_directions']} | {ax} | "
                      f"{r['orientation']:+.2f} | {r['seconds_cached']:.1f} |")
+            if r["pairs_within_0.05"] < 90:
+                miss = [k for k, e in enumerate(r["pair_errors"]) if e > 0.05]
+                short.append(f"{r['shape']} ({len(miss)} misses; their annotations lie "
+                             f"{min(r['annotation_offsets'][k] for k in miss):.2f}-{max(r['annotation_offsets'][k] for k in miss):.2f} "
+                             f"from the trilaterated mirror, the map "
+                             f"{max(r['mirror_errors'][k] for k in miss):.3f} or less)")
+        if short:
+            L += ["", "Short of the 90 % floor: " + "; ".join(short) + ". The misses are annotated pairs that are not mirror "
+                  "images of each other: the map lands where the other landmarks place the mirror. On the consistent pairs "
+                  + ("every shape meets the floor" if all(r["consistent_pairs_within_0.05"] >= 90 for r in t["rows"]) else
+                     "the floor is **not** met everywhere either") + " (`tests/data/test_symmetry_tosca.py` checks both)."]
         L.append("")
 
     p = bench / "studio_latency.json"

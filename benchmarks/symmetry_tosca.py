@@ -3,7 +3,12 @@
 For each ``landmarks/<class>.sym.info``: % of symmetric landmark pairs sent
 within 0.05 sqrt(area) of their partner (both directions), % of axis
 landmarks sent within 0.05 of themselves, and the time (eigenpairs cached,
-then cold).
+then cold).  Each annotated pair is also checked against the annotation
+itself (``evaluate.trilaterate_mirrors``): the point whose geodesic distances
+to the other landmarks mirror a landmark's own.  A pair whose annotated
+partner lies more than 0.05 from that point is not a mirror pair of an
+isometric symmetry; the map is then also scored against the trilaterated
+mirror.
 
 Usage: python benchmarks/symmetry_tosca.py [OUT_DIR]
 """
@@ -22,9 +27,13 @@ SHAPES = [("tosca", "cat0"), ("tosca", "centaur0"), ("tosca", "david0"), ("tosca
 
 
 def landmark_scores(data, ds, name, mesh, p2p):
+    """Per pair direction i -> j: the map's distance to the annotated partner,
+    the annotation's offset from the trilaterated mirror of i, the map's
+    distance to that mirror; and the axis landmarks' distances to themselves."""
     import numpy as np
 
     from icskm_core.bench import Dataset, read_sym_info
+    from icskm_core.evaluate import trilaterate_mirrors
     from icskm_core.geodesic import DistanceSolver
     from icskm_core.io import read_pid
 
@@ -33,9 +42,15 @@ def landmark_scores(data, ds, name, mesh, p2p):
     pairs, axis = read_sym_info(dset.landmark_file(name, ".sym.info"))
     sol = DistanceSolver(mesh.V, mesh.F)
     s = np.sqrt(mesh.area)
-    d_pairs = np.r_[sol.between(pid[pairs[:, 1]], p2p[pid[pairs[:, 0]]]), sol.between(pid[pairs[:, 0]], p2p[pid[pairs[:, 1]]])] / s
+    partner = np.full(len(pid), -1)
+    partner[pairs[:, 0]], partner[pairs[:, 1]], partner[axis] = pairs[:, 1], pairs[:, 0], axis
+    mirror, _ = trilaterate_mirrors(mesh, pid, partner, solver=sol)
+    i, j = np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]
+    d_pairs = sol.between(pid[j], p2p[pid[i]]) / s
+    offset = sol.between(pid[j], mirror[i]) / s
+    d_mirror = sol.between(mirror[i], p2p[pid[i]]) / s
     d_axis = sol.between(pid[axis], p2p[pid[axis]]) / s
-    return d_pairs, d_axis
+    return d_pairs, d_axis, offset, d_mirror
 
 
 def main() -> None:
@@ -56,15 +71,22 @@ def main() -> None:
         t = time.perf_counter()
         r = symmetry_map(m)
         t_sym = time.perf_counter() - t
-        dp, da = landmark_scores(data, ds, name, m, r.p2p)
+        dp, da, offset, dm = landmark_scores(data, ds, name, m, r.p2p)
+        ok = offset <= 0.05  # pair directions whose annotation is a mirror pair of the shape
         row = {"shape": name, "vertices": m.n_vertices, "pairs_within_0.05": float((dp <= 0.05).mean() * 100),
                "axis_within_0.05": float((da <= 0.05).mean() * 100) if len(da) else None, "n_pairs": len(dp) // 2,
+               "consistent_directions": int(ok.sum()),
+               "consistent_pairs_within_0.05": float((dp[ok] <= 0.05).mean() * 100) if ok.any() else None,
+               "mirror_within_0.05": float((dm <= 0.05).mean() * 100),
+               "annotation_offsets": offset.round(4).tolist(), "mirror_errors": dm.round(4).tolist(),
                "orientation": r.orientation, "seconds_cached": t_sym, "seconds_eigen": t_spec,
                "pair_errors": dp.round(4).tolist(), "axis_errors": da.round(4).tolist()}
         rows.append(row)
         print(f"{name:<10}{m.n_vertices:>7} vertices: pairs {row['pairs_within_0.05']:5.1f} % within 0.05, axis "
               f"{row['axis_within_0.05'] if row['axis_within_0.05'] is not None else float('nan'):5.1f} %, orientation "
-              f"{r.orientation:+.2f}, {t_sym:.1f} s (eigenpairs cached; computing them took {t_spec:.1f} s)")
+              f"{r.orientation:+.2f}; {len(dp) - ok.sum()} annotated directions off their trilaterated mirror by > 0.05, "
+              f"the rest {row['consistent_pairs_within_0.05']:5.1f} % within 0.05; {row['mirror_within_0.05']:5.1f} % within 0.05 "
+              f"of the trilaterated mirror; {t_sym:.1f} s (eigenpairs cached; computing them took {t_spec:.1f} s)")
     write_json(out / "symmetry.json", {"machine": machine(), "rows": rows})
 
 

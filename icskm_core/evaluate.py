@@ -12,7 +12,8 @@ import numpy as np
 
 from .geodesic import DistanceSolver, farthest_point_sampling
 
-__all__ = ["THRESHOLDS", "geodesic_errors", "errors_allowing_symmetry", "summarise", "cumulative_curve", "ProtocolSamples"]
+__all__ = ["THRESHOLDS", "geodesic_errors", "errors_allowing_symmetry", "summarise", "cumulative_curve", "ProtocolSamples",
+           "trilaterate_mirrors"]
 
 #: thresholds reported by the CLI and the benchmark
 THRESHOLDS = (0.025, 0.05, 0.1, 0.15, 0.25)
@@ -85,3 +86,51 @@ class ProtocolSamples:
     @classmethod
     def for_mesh(cls, mesh, n: int = 1024) -> "ProtocolSamples":
         return cls(farthest_point_sampling(mesh.V, n))
+
+
+def trilaterate_mirrors(mesh, landmarks: np.ndarray, partner: np.ndarray, *,
+                        solver: DistanceSolver | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Where an isometric self-symmetry must send each landmark, judged from the other landmarks alone.
+
+    An intrinsic symmetry S preserves geodesic distances, so the mirror
+    image of landmark j is the point whose distances to the landmarks q
+    equal j's distances to their partners S(q).  This finds, for every
+    landmark j, the vertex that best fits those distances (median absolute
+    difference over the other landmarks, heat-method geodesics).  It checks
+    a symmetry annotation against itself: where the annotated partner of j
+    lies far from the trilaterated mirror of j, the annotation is not a
+    mirror pair of the shape's symmetry.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    landmarks : (L,) int ndarray
+        Landmark vertices.
+    partner : (L,) int ndarray
+        Index (into ``landmarks``) of each landmark's mirror partner: itself
+        on the axis, -1 when it has none (then it is neither placed nor used).
+
+    Returns
+    -------
+    mirror : (L,) int64 ndarray
+        Trilaterated mirror vertex of each landmark (-1 without a partner).
+    fit : (L,) float64 ndarray
+        Its median distance misfit / sqrt(area) (nan without a partner).
+    """
+    landmarks, partner = np.asarray(landmarks, np.int64), np.asarray(partner, np.int64)
+    if landmarks.shape != partner.shape:
+        raise ValueError("landmarks and partner must have the same length")
+    solver = solver or DistanceSolver(mesh.V, mesh.F)
+    scale = np.sqrt(mesh.area)
+    D = np.stack([solver.from_vertex(int(v)) for v in landmarks]) / scale  # (L, n)
+    mirror = np.full(len(landmarks), -1, np.int64)
+    fit = np.full(len(landmarks), np.nan)
+    for j in np.flatnonzero(partner >= 0):
+        others = [q for q in np.flatnonzero(partner >= 0) if q != j and q != partner[j]]
+        if len(others) < 3:
+            continue
+        want = D[j, landmarks[partner[others]]]  # d(j, S(q)) = d(S(j), q)
+        misfit = np.median(np.abs(D[others] - want[:, None]), axis=0)
+        mirror[j] = int(np.argmin(misfit))
+        fit[j] = float(misfit[mirror[j]])
+    return mirror, fit

@@ -26,6 +26,7 @@ import numpy as np
 
 from .icskm import IterationState, Options, iterate, map_from_C
 from .init import OrientationProbe, _quantile_distance
+from .refine import bijective_refine_iter
 from .spectrum import Spectrum, compute_spectrum
 
 log = logging.getLogger(__name__)
@@ -167,7 +168,7 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     tried = []
     for best in order[:max_tries]:
         state = None
-        for state in iterate(Phi, Phi, lam, lam, None, options, C_init=best["C"]):
+        for state in iterate(Phi, Phi, lam, lam, None, options, C_init=best["C"], mass_x=spectrum.mass):
             yield state
         rows_img = T_probe[map_from_C(np.asarray(state.C), Phi, Phi[T_probe], rows=probe.rows)]
         o_ = probe.score(mesh, rows_img)
@@ -182,7 +183,14 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
 
     t = time.perf_counter()
     C = np.array(state.C)
-    p2p = map_from_C(C, Phi, Phi, method=options.dense_nn)
+    if options.polish:
+        p2p, p2p_back = state.maps()
+        for r in bijective_refine_iter(Phi, Phi, spectrum.mass, spectrum.mass, p2p, p2p_back, k=state.k,
+                                       iters=options.polish, search=options.dense_nn):
+            p2p = r.p2p_xy
+        timings["polish"] = time.perf_counter() - t
+    else:
+        p2p = map_from_C(C, Phi, Phi, method=options.dense_nn)
     orient = probe.score(mesh, p2p[probe.rows])
     solver = DistanceSolver(mesh.V, mesh.F)
     pts = farthest_point_sampling(mesh.V, n_samples)

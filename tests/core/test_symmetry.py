@@ -54,3 +54,24 @@ def test_orientation_probe_tells_a_map_from_its_mirror(demo):
     mirror = cKDTree(demo.V).query(demo.V * [-1, 1, 1])[1]
     assert probe.score(demo, probe.rows) == pytest.approx(1.0)
     assert probe.score(demo, mirror[probe.rows]) == pytest.approx(-1.0)
+
+
+def test_trilaterated_mirrors_find_the_mirror_and_flag_a_misplaced_partner(demo):
+    from icskm_core.evaluate import trilaterate_mirrors
+    from icskm_core.geodesic import farthest_point_sampling
+
+    mirror = cKDTree(demo.V).query(demo.V * [-1, 1, 1])[1]
+    left = [v for v in farthest_point_sampling(demo.V, 40) if demo.V[v, 0] > 0.05 * np.ptp(demo.V[:, 0])][:8]
+    lm = np.r_[left, mirror[left]]
+    partner = np.r_[np.arange(8) + 8, np.arange(8)]
+    scale = np.sqrt(demo.area)
+    found, fit = trilaterate_mirrors(demo, lm, partner)
+    off = np.linalg.norm(demo.V[found] - demo.V[lm[partner]], axis=1) / scale
+    assert np.all(off <= 0.03), off.round(3)  # every annotated partner is where the distances say
+    assert np.all(fit < 0.01)
+    # move one partner far along the surface: its mirror still lands at the true place, far from the annotation
+    bad = lm.copy()
+    bad[8] = left[3]
+    found_bad, _ = trilaterate_mirrors(demo, bad, partner)
+    assert np.linalg.norm(demo.V[found_bad[0]] - demo.V[mirror[left[0]]]) / scale <= 0.03
+    assert np.linalg.norm(demo.V[found_bad[0]] - demo.V[bad[8]]) / scale > 0.1

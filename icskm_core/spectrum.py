@@ -64,6 +64,11 @@ def laplacian(V: np.ndarray, F: np.ndarray) -> tuple[sp.csc_matrix, sp.csc_matri
 
 # ---------------------------------------------------------------- eigensolver
 
+#: below this many vertices one process does all the work (of one spectrum's
+#: windows, or of several spectra): a worker process costs about a second to start
+PARALLEL_MIN_VERTICES = 8000
+
+
 def _solve_window(L, M, k, sigma, seed, ncv=None):
     """The ``k`` eigenpairs nearest ``sigma`` (a contiguous window), ascending."""
     A = (L - sigma * M).tocsc()
@@ -111,14 +116,20 @@ def residuals(L, M, evals, evecs) -> np.ndarray:
     The mean eigenvalue in the scale keeps the constant pair (lambda = 0)
     from dividing by zero.
     """
-    LU = L @ evecs
-    MU = M @ evecs
-    num = np.linalg.norm(LU - MU * evals[None, :], axis=0)
-    den = (np.abs(evals) + np.abs(evals).mean()) * np.linalg.norm(MU, axis=0) + 1e-300
-    return num / den
+    Ls = sp.csr_matrix(L)
+    m = M.diagonal()[:, None]
+    num, mu = np.empty(len(evals)), np.empty(len(evals))
+    for j in range(0, len(evals), 32):  # column blocks: the temporaries stay small
+        U = np.ascontiguousarray(evecs[:, j : j + 32])
+        MU = m * U
+        R = Ls @ U
+        R -= MU * evals[None, j : j + 32]
+        num[j : j + 32] = np.sqrt(np.einsum("ij,ij->j", R, R))
+        mu[j : j + 32] = np.sqrt(np.einsum("ij,ij->j", MU, MU))
+    return num / ((np.abs(evals) + np.abs(evals).mean()) * mu + 1e-300)
 
 
-def eigenpairs(L, M, k: int, *, window: int | None = 70) -> tuple[np.ndarray, np.ndarray]:
+def eigenpairs(L, M, k: int, *, window: int | None = 70, workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` smallest eigenpairs of ``L phi = lambda M phi``.
 
     Parameters
@@ -130,6 +141,11 @@ def eigenpairs(L, M, k: int, *, window: int | None = 70) -> tuple[np.ndarray, np
     window : int or None
         Pairs per spectral window (spectrum slicing); ``None`` solves all
         ``k`` in one shift-invert run (the plain method).
+    workers : int or None
+        Processes solving windows (1 or 2).  ``None``: 2 for a mesh of at
+        least ``PARALLEL_MIN_VERTICES`` vertices on a machine with two or
+        more cores, when called from a main process (not from a worker of
+        :func:`compute_spectra` or of ``icskm bench``).
 
     Returns
     -------
@@ -145,6 +161,10 @@ def eigenpairs(L, M, k: int, *, window: int | None = 70) -> tuple[np.ndarray, np
     overlapping it.  Windows are merged by M-projection (pairs already
     spanned are dropped, so degenerate clusters split by a window edge are
     completed, not duplicated); every pair's residual is checked at the end.
+
+    With two workers, a helper process solves the window after the one
+    being solved, placed by extrapolating the eigenvalue density (Weyl's law
+    for the second window); a guess that misses the found range is dropped.
     """
     n = L.shape[0]
     if not 1 <= k < n:
@@ -155,13 +175,28 @@ def eigenpairs(L, M, k: int, *, window: int | None = 70) -> tuple[np.ndarray, np
         evals, evecs = _solve_window(L, M, k, shift, 0)
         how = "1 window"
     else:
+        if workers is None:
+            import multiprocessing as mp
+
+            workers = 2 if (n >= PARALLEL_MIN_VERTICES and (os.cpu_count() or 1) >= 2
+                            and mp.parent_process() is None) else 1
+        helper = _helper_pool() if workers >= 2 else None
         try:
-            evals, evecs, nwin = _sliced(L, M, k, window, shift)
-            how = f"{nwin} windows"
+            if helper is None:
+                evals, evecs, nwin = _sliced(L, M, k, window, shift)
+            else:
+                from threadpoolctl import threadpool_limits
+
+                with threadpool_limits(1):  # the helper takes the other core
+                    evals, evecs, nwin = _sliced(L, M, k, window, shift, helper)
+            how = f"{nwin} windows" + (", 2 processes" if helper is not None else "")
         except _SlicingFailed as exc:
             log.warning("spectrum slicing failed (%s); solving in one window", exc)
             evals, evecs = _solve_window(L, M, k, shift, 0)
             how = "1 window (fallback)"
+        finally:
+            if helper is not None:
+                helper.close()
     if abs(evals[0]) < 1e-8 * max(1.0, abs(evals[-1])):
         evals[0] = 0.0
     log.info("eigenpairs: n=%d k=%d (%s) in %.2fs", n, k, how, time.perf_counter() - t0)
@@ -172,21 +207,153 @@ class _SlicingFailed(RuntimeError):
     pass
 
 
-def _sliced(L, M, k, window, shift):
+class _Found:
+    """The eigenpairs found so far: ``evals`` ascending; the eigenvectors kept
+    in the blocks they were found in, gathered once at the end."""
+
+    def __init__(self, L, M):
+        self._L, self._M = sp.csr_matrix(L), M
+        self._blocks: list[tuple[np.ndarray, np.ndarray]] = []
+        self.evals = np.zeros(0)
+
+    def __len__(self) -> int:
+        return len(self.evals)
+
+    def merge(self, w: np.ndarray, U: np.ndarray) -> int:
+        """Add the pairs of a window (``w``, ``U``) not spanned yet; returns how many were new."""
+        if self._blocks:
+            # only pairs near the window's range can overlap it; the rest are M-orthogonal to U already
+            lo = w[0] - 1e-3 * max(abs(w[0]), 1.0) - 0.05 * (w[-1] - w[0])
+            near = np.concatenate([vecs[:, vals >= lo] for vals, vecs in self._blocks], axis=1)
+            w, U = _complement(self._L, self._M, near, U)
+        if len(w):
+            self._blocks.append((w, U))
+            self.evals = np.sort(np.concatenate([self.evals, w]))
+        return len(w)
+
+    def first(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The ``k`` lowest pairs, ascending, eigenvectors C-contiguous."""
+        vals = np.concatenate([v for v, _ in self._blocks])
+        which = np.concatenate([np.full(len(v), i) for i, (v, _) in enumerate(self._blocks)])
+        col = np.concatenate([np.arange(len(v)) for v, _ in self._blocks])
+        order = np.argsort(vals, kind="stable")[:k]
+        out = np.empty((self._blocks[0][1].shape[0], len(order)))
+        for i, (_, vecs) in enumerate(self._blocks):
+            sel = np.flatnonzero(which[order] == i)
+            out[:, sel] = vecs[:, col[order[sel]]]
+        return vals[order], out
+
+
+def _submit(helper, L, M, k, sigma, seed):
+    try:
+        return helper.submit(L, M, k, sigma, seed, k + 30)
+    except Exception as exc:  # noqa: BLE001 - a broken helper: the caller solves alone
+        log.warning("eigenpairs: the helper process is unavailable (%s)", exc)
+        return None
+
+
+def _collect(future):
+    try:
+        return future.result()
+    except Exception as exc:  # noqa: BLE001 - any failure of the helper only costs its window
+        log.warning("eigenpairs: a window solved in the helper process failed (%s)", exc)
+        return None
+
+
+class WindowHelper:
+    """A second process solving spectral windows (``python -m icskm_core._helper``).
+
+    :meth:`submit` returns a future; the pickles travel on the helper's
+    pipes from a thread of this process, so the caller keeps solving.
+    """
+
+    def __init__(self):
+        import subprocess
+        import sys
+        from concurrent.futures import ThreadPoolExecutor
+        from pathlib import Path
+
+        env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+        root = str(Path(__file__).resolve().parents[1])  # import this very icskm_core
+        env["PYTHONPATH"] = os.pathsep.join([root] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+        self._proc = subprocess.Popen([sys.executable, "-m", "icskm_core._helper"], stdin=subprocess.PIPE,
+                                      stdout=subprocess.PIPE, env=env)
+        self._io = ThreadPoolExecutor(1, thread_name_prefix="icskm-eigen-helper")
+
+    def submit(self, *args):
+        return self._io.submit(self._call, args)
+
+    def _call(self, args):
+        import pickle
+
+        pickle.dump(args, self._proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+        self._proc.stdin.flush()
+        status, payload = pickle.load(self._proc.stdout)
+        if status != "ok":
+            raise RuntimeError(payload)
+        return payload
+
+    def close(self) -> None:
+        """Stop the process at once (a window still being solved is dropped)."""
+        self._proc.kill()
+        self._proc.wait()
+        for f in (self._proc.stdin, self._proc.stdout):
+            try:
+                f.close()
+            except OSError:
+                pass
+        self._io.shutdown(wait=False, cancel_futures=True)
+
+
+def _helper_pool() -> WindowHelper | None:
+    """The helper process for windows solved ahead, or None where one cannot start."""
+    try:
+        return WindowHelper()
+    except Exception as exc:  # noqa: BLE001
+        log.warning("eigenpairs: no helper process (%s); solving in one process", exc)
+        return None
+
+
+def _sliced(L, M, k, window, shift, helper=None):
     n = L.shape[0]
-    ncv = window + 30
     overlap = max(8, window // 7)
-    evals, evecs = _solve_window(L, M, window, shift, 0, ncv)
+    if helper is not None:  # windows in pairs, one per process, as few rounds as ``window`` allows
+        rounds = 1
+        while (k + (2 * rounds - 1) * 2 * overlap) / (2 * rounds) > window:
+            rounds += 1
+        window = int(np.ceil((k + (2 * rounds - 1) * 2 * overlap) / (2 * rounds)))
+    found = _Found(L, M)
+    pending = None  # a window solved ahead by the helper process
+    if helper is not None:
+        # Weyl's law (N(lambda) ~ area lambda / 4 pi) places the second window
+        # before the first is known; a wrong guess is only wasted work
+        density = float(M.diagonal().sum()) / (4 * np.pi)
+        pending = _submit(helper, L, M, window, (window - 2 * overlap + window / 2) / density, 1)
+    found.merge(*_solve_window(L, M, window, shift, 0, window + 30))
     nwin = 1
-    while len(evals) < k:
+    while len(found) < k:
+        evals = found.evals
         top = evals[-1]
+        # the found set is complete below the cluster at its top (a window edge
+        # may have cut that cluster): the next window must reach below it
+        edge = evals[np.searchsorted(evals, top * (1 - 2e-3))]
+        if pending is not None:
+            got, pending = _collect(pending), None
+            if got is not None:
+                nwin += 1
+                if got[0][0] < edge * (1 - 1e-3) and got[0][-1] > top:
+                    found.merge(*got)
+                    continue
+                log.debug("eigenpairs: a window solved ahead missed the found range (%.1f > %.1f)", got[0][0], edge)
         half = evals[len(evals) // 2 :]
         density = (len(half) - 1) / max(half[-1] - half[0], 1e-12)  # pairs per unit lambda
         want = min(window, k - len(evals) + 2 * overlap)
         centre = top + (want / 2 - overlap) / density
-        # the found set is complete below the cluster at its top (a window edge
-        # may have cut that cluster): the next window must reach below it
-        edge = evals[np.searchsorted(evals, top * (1 - 2e-3))]
+        ahead = len(evals) + want - overlap  # pairs known after this window, roughly
+        if helper is not None and ahead < k:
+            want2 = min(window, k - ahead + 4 * overlap)
+            top2 = top + (want - overlap) / density
+            pending = _submit(helper, L, M, want2, top2 + (want2 / 2 - 2 * overlap) / density, nwin + 1)
         for attempt in range(6):
             w, U = _solve_window(L, M, want, centre, nwin, want + 30)
             nwin += 1
@@ -197,14 +364,11 @@ def _sliced(L, M, k, window, shift):
             centre = edge + (centre - edge) / 3  # too little overlap: pull the window down
         else:
             raise _SlicingFailed("could not place an overlapping window")
-        new_vals, new_vecs = _complement(L, M, evecs, U)
-        evals = np.concatenate([evals, new_vals])
-        evecs = np.concatenate([evecs, new_vecs], axis=1)
-        order = np.argsort(evals)
-        evals, evecs = evals[order], evecs[:, order]
-        fresh = new_vals
-        if not len(fresh):
+        if not found.merge(w, U):
             raise _SlicingFailed("a window found no new eigenpairs")
+    if pending is not None:
+        pending.cancel()
+    evals = found.evals
     # completeness: Sylvester's law of inertia counts the eigenvalues below a
     # shift in a gap; a Krylov window can miss members of a degenerate cluster
     j = k
@@ -214,7 +378,7 @@ def _sliced(L, M, k, window, shift):
         below = count_below(L, M, 0.5 * (evals[j - 1] + evals[j]))
         if below != j:
             raise _SlicingFailed(f"{below} eigenvalues lie below the shift, {j} were found")
-    evals, evecs = evals[:k].copy(), np.ascontiguousarray(evecs[:, :k])
+    evals, evecs = found.first(k)
     res = residuals(L, M, evals, evecs)
     if res.max() > 1e-6:
         raise _SlicingFailed(f"inaccurate pairs (residual {res.max():.1e})")
@@ -378,11 +542,6 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
     if cache:
         _cache.store_spectrum(key, spec)
     return spec
-
-
-#: below this many vertices two spectra are solved one after the other: a
-#: worker process costs about a second to start
-PARALLEL_MIN_VERTICES = 8000
 
 
 def _spectrum_worker(mesh, k, cache, window):

@@ -43,6 +43,31 @@ def test_sliced_equals_single_window(sphere):
     np.testing.assert_allclose(np.abs(np.linalg.svd(Pm, compute_uv=False)), 1.0, atol=1e-6)
 
 
+def test_helper_process_gives_the_same_pairs(sphere):
+    # the sphere's eigenvalues come in clusters of 2l+1: windows solved ahead must complete them, not duplicate them
+    L, M = laplacian(sphere.V / np.sqrt(sphere.area), sphere.F)
+    w1, U1 = eigenpairs(L, M, 121, window=30, workers=1)  # l <= 10: whole clusters
+    w2, U2 = eigenpairs(L, M, 121, window=30, workers=2)
+    np.testing.assert_allclose(w2, w1, rtol=1e-8, atol=1e-8)
+    assert residuals(L, M, w2, U2).max() < 1e-8
+    np.testing.assert_allclose(U2.T @ (M @ U2), np.eye(121), atol=1e-8)
+    np.testing.assert_allclose(np.linalg.svd(U1.T @ (M @ U2), compute_uv=False), 1.0, atol=1e-6)
+
+
+def test_a_failing_helper_costs_only_time(sphere, monkeypatch, caplog):
+    import icskm_core.spectrum as spectrum
+
+    def broken(self, args):
+        raise RuntimeError("helper died")
+
+    monkeypatch.setattr(spectrum.WindowHelper, "_call", broken)
+    L, M = laplacian(sphere.V / np.sqrt(sphere.area), sphere.F)
+    w, U = eigenpairs(L, M, 120, window=30, workers=2)
+    assert residuals(L, M, w, U).max() < 1e-8
+    np.testing.assert_allclose(w, eigenpairs(L, M, 120, window=30, workers=1)[0], rtol=1e-8, atol=1e-8)
+    assert "helper process failed" in caplog.text
+
+
 def test_k_out_of_range(sphere):
     L, M = laplacian(sphere.V, sphere.F)
     with pytest.raises(ValueError, match="k must be"):

@@ -58,6 +58,18 @@ def _faces(mesh) -> np.ndarray:
     return np.hstack([np.full((mesh.n_faces, 1), 3), mesh.F]).ravel()
 
 
+def _display_poly(mesh) -> pv.PolyData:
+    """The mesh as VTK sees it, with its vertex normals given.
+
+    Without normals, smooth shading makes VTK recompute them on every change
+    of a colour array: 45 ms of each per-iteration update of david12 under
+    llvmpipe, against 5 ms with them (``benchmarks/studio_latency.py``).
+    """
+    poly = pv.PolyData(np.asarray(mesh.V, float), _faces(mesh))
+    poly.point_data.active_normals = np.asarray(mesh.vertex_normals, float)
+    return poly
+
+
 class EnergyPlot(QtWidgets.QWidget):
     """Distortion per iteration (matplotlib canvas, redrawn lazily)."""
 
@@ -466,14 +478,14 @@ class StudioWindow(QtWidgets.QMainWindow):
         mesh = getattr(self.session, side)
         view = self.view_source if side == "source" else self.view_target
         view.clear_actors()
-        poly = pv.PolyData(np.asarray(mesh.V, float), _faces(mesh))
+        poly = _display_poly(mesh)
         if side == "source":
             self._source_rgb = position_colours(mesh.V)  # the texture every update pulls back
             poly.point_data["rgb"] = self._source_rgb
         else:
             poly.point_data["rgb"] = np.full((mesh.n_vertices, 3), 200, np.uint8)
         self._actor[side] = view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
-        err = pv.PolyData(np.asarray(mesh.V, float), _faces(mesh))
+        err = _display_poly(mesh)
         err.point_data["error"] = np.zeros(mesh.n_vertices)
         self._err_actor[side] = view.add_mesh(err, scalars="error", clim=ERROR_RANGE, cmap="viridis", smooth_shading=True,
                                               name="error", scalar_bar_args={"title": self._error_title(side), "n_labels": 3})
@@ -828,7 +840,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._err_mesh["source"].Modified()
         view = self.view_target
         view.clear_actors()
-        poly = pv.PolyData(np.asarray(s.source.V, float), _faces(s.source))
+        poly = _display_poly(s.source)
         poly.point_data["rgb"] = self._texture()[result.p2p]
         view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
         view.add_text("source, texture pulled through its symmetry (mirrored)", font_size=9, name="title")

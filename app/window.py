@@ -20,10 +20,11 @@ from qtpy import QtCore, QtGui, QtWidgets
 from scipy.spatial import cKDTree
 from superqt.utils import thread_worker
 
-from icskm_core import PRESETS, InputError, match_iter
-from icskm_core.icskm import IterationState, Options
+from icskm_core import PRESETS, InputError
+from icskm_core.icskm import Options
 from icskm_core.kernels import parse_kernel
 
+from .engine import EngineProcess, match_events, symmetry_events
 from .model import Session
 
 log = logging.getLogger(__name__)
@@ -85,6 +86,8 @@ class EnergyPlot(QtWidgets.QWidget):
         self.ax.set_ylabel("distortion", fontsize=8)
         self.ax.tick_params(labelsize=7)
         (self.line,) = self.ax.plot([], [], "-o", ms=2)
+        self.ax.set_yscale("log")  # set once: the first log-scale draw costs ~100 ms, paid here and not mid-run
+        self.ax.set_ylim(1e-4, 1.0)
         self.figure.tight_layout()
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(0, 0, 0, 0)
@@ -95,8 +98,6 @@ class EnergyPlot(QtWidgets.QWidget):
         y = [max(h[1], 1e-16) for h in history]
         self.line.set_data(x, y)
         if x:
-            if self.ax.get_yscale() != "log":
-                self.ax.set_yscale("log")
             self.ax.set_xlim(0, max(x) + 1)
             self.ax.set_ylim(min(y) / 1.5, max(y) * 1.5)
         self.canvas.draw_idle()
@@ -116,6 +117,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.update_seconds: list[float] = []
         self.last_error = None
         self._worker = None
+        self._engine = None  # the process the worker relays (app.engine)
         self._mesh, self._err_mesh, self._actor, self._err_actor = {}, {}, {}, {}
         self._trees = {}
         self._colour_mode = "texture"
@@ -130,8 +132,10 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.setAcceptDrops(True)
 
         split = QtWidgets.QSplitter()
-        self.view_source = QtInteractor(split)
-        self.view_target = QtInteractor(split)
+        # no auto_update: pyvistaqt's default re-renders each view 5 times a second whatever changed, which
+        # under a software renderer held the GUI thread 200-600 ms at a time; every change here renders itself
+        self.view_source = QtInteractor(split, auto_update=False)
+        self.view_target = QtInteractor(split, auto_update=False)
         split.addWidget(self.view_source.interactor)
         split.addWidget(self.view_target.interactor)
         self.setCentralWidget(split)
@@ -696,46 +700,11 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.evaluation = None
         self._distortion_range = None
 
+        self._engine = EngineProcess(match_events, source, target, opts, pairs, init, want_distortion, want_geodesic)
+
         @thread_worker
-        def work():
-            from icskm_core.distortion import per_vertex_distortion
-            from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
-            from icskm_core.icskm import maps_from_C
-
-            spectra = []
-            last_distortion, last_k, last_map, t_run = float("nan"), opts.k, None, time.perf_counter()
-            anchors = np.random.default_rng(0).choice(target.n_vertices, size=min(300, target.n_vertices), replace=False)
-
-            def distortion_map(p2p_yx, k):  # shown in place of the error when there is no ground truth
-                if not want_distortion or len(spectra) < 2:
-                    return None
-                sx, sy = spectra
-                return per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k], p2p_yx, anchors,
-                                             opts.kernel)
-
-            for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
-                if isinstance(ev, IterationState):
-                    if len(spectra) == 2:  # the display needs every iteration's dense maps: the fast search
-                        p2p_xy, p2p_yx = maps_from_C(np.asarray(ev.C), spectra[0].evecs, spectra[1].evecs, method="ivf")
-                    else:
-                        p2p_xy, p2p_yx = ev.maps()
-                    last_distortion, last_k, last_map = ev.distortion, ev.k, p2p_xy
-                    yield ("iteration", ev.iteration, ev.n_iterations + opts.polish, ev.distortion, p2p_xy, p2p_yx,
-                           ev.elapsed, distortion_map(p2p_yx, ev.k))
-                elif ev.name == "polish":
-                    r = ev.payload  # a RefineState: both maps refined on every vertex
-                    last_map = r.p2p_xy
-                    yield ("iteration", opts.iters + r.iteration, opts.iters + r.n_iterations, last_distortion, r.p2p_xy,
-                           r.p2p_yx, time.perf_counter() - t_run, distortion_map(r.p2p_yx, last_k))
-                else:
-                    if ev.name == "spectrum":
-                        spectra.append(ev.payload)
-                    yield ("phase", f"{ev.name}: {ev.detail}")
-            if want_geodesic and last_map is not None:
-                # the benchmark's figure for the map shown: geodesic error at 1024 evenly spread samples
-                yield ("phase", "evaluating: geodesic error at 1024 samples")
-                pts = ProtocolSamples.for_mesh(source).points
-                yield ("evaluation", summarise(geodesic_errors(target, last_map, pts, pts)))
+        def work(engine=self._engine):
+            yield from engine.events()
 
         self._launch(work(), self._on_progress, self._on_run_finished)
 
@@ -749,7 +718,9 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def cancel_run(self):
         if self._worker is not None:
-            self._worker.quit()  # stops at the generator's next yield: within one iteration
+            self._worker.quit()
+            if self._engine is not None:
+                self._engine.stop()  # the engine process ends now; the last map shown stays
             self.status.setText("cancelling...")
 
     def _on_progress(self, item):
@@ -796,8 +767,6 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     # ------------------------------------------------------------- symmetry
     def start_symmetry(self):
-        from icskm_core.symmetry import SymmetryResult, symmetry_iter
-
         s = self.session
         if self._worker is not None:
             return
@@ -809,15 +778,11 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.status.setText("symmetry: computing the spectrum...")
         mesh = s.source
 
+        self._engine = EngineProcess(symmetry_events, mesh)
+
         @thread_worker
-        def work():
-            for ev in symmetry_iter(mesh):
-                if isinstance(ev, SymmetryResult):
-                    yield ("result", ev)
-                elif isinstance(ev, IterationState):
-                    yield ("iteration", ev.iteration, ev.n_iterations)
-                else:
-                    yield ("phase", f"symmetry {ev.name}: {ev.detail}")
+        def work(engine=self._engine):
+            yield from engine.events()
 
         self.progress.setRange(0, 1)
         self._launch(work(), self._on_symmetry_progress, self._on_symmetry_finished)
@@ -874,7 +839,9 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def closeEvent(self, event):
         if self._worker is not None:
-            self._worker.quit()  # the generator stops at its next yield
+            self._worker.quit()
+            if self._engine is not None:
+                self._engine.stop()
         self.view_source.close()
         self.view_target.close()
         super().closeEvent(event)

@@ -1,0 +1,184 @@
+"""The studio's long work, as generators of plain-data events, and a process to run them in.
+
+The events are what the window shows: ``("phase", text)``, ``("iteration",
+i, n, distortion, p2p_xy, p2p_yx, elapsed, distortion_map)``,
+``("evaluation", summary)``, ``("result", SymmetryResult)``.  This module
+imports neither Qt nor VTK.
+
+:class:`EngineProcess` runs such a generator in a separate process and
+yields its events back.  The engine's numpy and scipy calls hold Python's
+GIL for up to a few hundred milliseconds at a time (fancy indexing, sparse
+products, small dense kernels); in a thread of the GUI's process each of
+those froze the window (up to 0.75 s measured on david0 -> david12).  In a
+process of its own the engine cannot block the GUI thread at all; the
+thread relaying the events only waits on a pipe.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+__all__ = ["match_events", "symmetry_events", "EngineProcess", "EngineDied"]
+
+
+def match_events(source, target, opts, pairs, init, want_distortion: bool, want_geodesic: bool):
+    """Run ICSKM on (source, target); yield the window's events (module docstring)."""
+    from icskm_core import match_iter
+    from icskm_core.distortion import per_vertex_distortion
+    from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
+    from icskm_core.icskm import IterationState, maps_from_C
+
+    spectra = []
+    last_distortion, last_k, last_map, t_run = float("nan"), opts.k, None, time.perf_counter()
+    anchors = np.random.default_rng(0).choice(target.n_vertices, size=min(300, target.n_vertices), replace=False)
+
+    def distortion_map(p2p_yx, k):  # shown in place of the error when there is no ground truth
+        if not want_distortion or len(spectra) < 2:
+            return None
+        sx, sy = spectra
+        return per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k], p2p_yx, anchors,
+                                     opts.kernel)
+
+    for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
+        if isinstance(ev, IterationState):
+            if len(spectra) == 2:  # the display needs every iteration's dense maps: the fast search
+                p2p_xy, p2p_yx = maps_from_C(np.asarray(ev.C), spectra[0].evecs, spectra[1].evecs, method="ivf")
+            else:
+                p2p_xy, p2p_yx = ev.maps()
+            last_distortion, last_k, last_map = ev.distortion, ev.k, p2p_xy
+            yield ("iteration", ev.iteration, ev.n_iterations + opts.polish, ev.distortion, p2p_xy, p2p_yx,
+                   ev.elapsed, distortion_map(p2p_yx, ev.k))
+        elif ev.name == "polish":
+            r = ev.payload  # a RefineState: both maps refined on every vertex
+            last_map = r.p2p_xy
+            yield ("iteration", opts.iters + r.iteration, opts.iters + r.n_iterations, last_distortion, r.p2p_xy,
+                   r.p2p_yx, time.perf_counter() - t_run, distortion_map(r.p2p_yx, last_k))
+        else:
+            if ev.name == "spectrum":
+                spectra.append(ev.payload)
+            yield ("phase", f"{ev.name}: {ev.detail}")
+    if want_geodesic and last_map is not None:
+        # the benchmark's figure for the map shown: geodesic error at 1024 evenly spread samples
+        yield ("phase", "evaluating: geodesic error at 1024 samples")
+        pts = ProtocolSamples.for_mesh(source).points
+        yield ("evaluation", summarise(geodesic_errors(target, last_map, pts, pts)))
+
+
+def symmetry_events(mesh):
+    """Compute the self-map of ``mesh``; yield phases, iterations and finally ``("result", SymmetryResult)``."""
+    from icskm_core.icskm import IterationState
+    from icskm_core.symmetry import SymmetryResult, symmetry_iter
+
+    for ev in symmetry_iter(mesh):
+        if isinstance(ev, SymmetryResult):
+            yield ("result", ev)
+        elif isinstance(ev, IterationState):
+            yield ("iteration", ev.iteration, ev.n_iterations)
+        else:
+            yield ("phase", f"symmetry {ev.name}: {ev.detail}")
+
+
+class EngineDied(RuntimeError):
+    """The engine process ended without saying why (killed, or crashed in native code)."""
+
+
+def _serve() -> None:
+    """The engine process (``python -m app.engine``): read ``(fn, args)``, send every event of ``fn(*args)``
+    as a pickle, then ``("done",)`` or ``("raised", exc)``."""
+    import os
+    import pickle
+    import sys
+
+    out = os.fdopen(os.dup(1), "wb")  # the protocol's own stream ...
+    os.dup2(2, 1)  # ... and anything a library prints goes to stderr
+    fn, args = pickle.load(sys.stdin.buffer)
+
+    def send(msg):
+        pickle.dump(msg, out, protocol=pickle.HIGHEST_PROTOCOL)
+        out.flush()
+
+    try:
+        for ev in fn(*args):
+            send(("event", ev))
+        send(("done",))
+    except BaseException as exc:  # noqa: BLE001 - every failure goes back to the window
+        try:
+            send(("raised", exc))
+        except Exception:  # an exception that does not pickle: its text
+            send(("raised", RuntimeError(f"{type(exc).__name__}: {exc}")))
+
+
+class EngineProcess:
+    """``fn(*args)`` (a generator function of this module) run in a process of its own.
+
+    Iterate over :meth:`events` (from a worker thread): it yields the
+    generator's events as they arrive, re-raises its exception, and ends
+    the process when closed early.  :meth:`stop` ends it from any thread.
+
+    Its BLAS gets one thread fewer than the machine's cores
+    (``ICSKM_ENGINE_THREADS`` overrides), so that the GUI thread always
+    finds a core.  A plain ``python -m app.engine`` subprocess, not :mod:`multiprocessing`:
+    a spawned process would import the caller's ``__main__`` again (a script
+    without a main guard would start a second studio).
+    """
+
+    def __init__(self, fn, *args):
+        import os
+        import pickle
+        import subprocess
+        import sys
+        from pathlib import Path
+
+        env = dict(os.environ)
+        # one core stays with the GUI (its renders are software-rasterised on machines without a GPU)
+        threads = os.environ.get("ICSKM_ENGINE_THREADS") or str(max(1, (os.cpu_count() or 1) - 1))
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            env[var] = threads
+        root = str(Path(__file__).resolve().parents[1])  # import these very packages
+        env["PYTHONPATH"] = os.pathsep.join([root] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+        self._proc = subprocess.Popen([sys.executable, "-m", "app.engine"], stdin=subprocess.PIPE,
+                                      stdout=subprocess.PIPE, env=env)
+        self._stopped = False
+        try:
+            pickle.dump((fn, args), self._proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+            self._proc.stdin.close()
+        except (BrokenPipeError, OSError):
+            pass  # the process died at start: events() says so
+
+    def events(self):
+        import pickle
+
+        try:
+            while True:
+                try:
+                    msg = pickle.load(self._proc.stdout)
+                except (EOFError, OSError, pickle.UnpicklingError):
+                    if self._stopped:
+                        return  # cancelled: the events so far stand
+                    self._proc.wait(timeout=5)
+                    raise EngineDied(f"the engine process stopped (exit code {self._proc.returncode})") from None
+                if msg[0] == "event":
+                    yield msg[1]
+                elif msg[0] == "raised":
+                    raise msg[1]
+                else:
+                    return
+        finally:
+            self.stop()
+            self._proc.wait(timeout=5)
+            self._proc.stdout.close()
+
+    def stop(self) -> None:
+        """End the process now (from any thread); :meth:`events` then returns."""
+        self._stopped = True
+        if self._proc.poll() is None:
+            self._proc.kill()
+
+
+if __name__ == "__main__":
+    _serve()

@@ -6,12 +6,12 @@ i, n, distortion, p2p_xy, p2p_yx, elapsed, distortion_map)``,
 imports neither Qt nor VTK.
 
 :class:`EngineProcess` runs such a generator in a separate process and
-yields its events back.  The engine's numpy and scipy calls hold Python's
-GIL for up to a few hundred milliseconds at a time (fancy indexing, sparse
-products, small dense kernels); in a thread of the GUI's process each of
-those froze the window (up to 0.75 s measured on david0 -> david12).  In a
-process of its own the engine cannot block the GUI thread at all; the
-thread relaying the events only waits on a pipe.
+yields its events back.  Some of the engine's numpy calls hold Python's
+GIL for a long stretch (the fancy indexing of the per-iteration dense maps,
+mesh checks): run in a thread, david0 -> david12 stalled another thread of
+the same process for up to 0.2 s at a time (measured without the GUI).  In
+a process of its own the engine cannot stall the GUI thread; the thread
+relaying the events only waits on a pipe.
 """
 
 from __future__ import annotations
@@ -144,16 +144,17 @@ class EngineProcess:
         self._proc = subprocess.Popen([sys.executable, "-m", "app.engine"], stdin=subprocess.PIPE,
                                       stdout=subprocess.PIPE, env=env)
         self._stopped = False
-        try:
-            pickle.dump((fn, args), self._proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
-            self._proc.stdin.close()
-        except (BrokenPipeError, OSError):
-            pass  # the process died at start: events() says so
+        self._request = pickle.dumps((fn, args), protocol=pickle.HIGHEST_PROTOCOL)
 
     def events(self):
         import pickle
 
         try:
+            try:  # here, in the worker thread: the pipe takes the meshes only once the process has started
+                self._proc.stdin.write(self._request)
+                self._proc.stdin.close()
+            except (BrokenPipeError, OSError):
+                pass  # the process died at start: the read below says so
             while True:
                 try:
                     msg = pickle.load(self._proc.stdout)

@@ -14,6 +14,8 @@ import shutil
 import sys
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import ROOT, data_dir, machine  # noqa: E402
 
@@ -179,6 +181,21 @@ def main() -> None:
                      f"{', '.join(f'{t:g}' for t in theirs)}**. ")
                   + "Both start from a functional map fitted to landmark descriptors (ours: geodesic-distance "
                      "functions of the landmarks, `init.landmark_fmap`; pyFM: WKS and landmark descriptors).", ""]
+
+    partial = bench / "tosca_pyfm" / "pairs"
+    if partial.is_dir() and not (bench / "tosca_pyfm" / "summary.json").exists() and (bench / "tosca_lm5_accurate" / "pairs").is_dir():
+        # an interrupted 45-pair pyFM run: compare on the pairs it finished, pair for pair
+        done = sorted(p_.name for p_ in partial.glob("*.json") if (bench / "tosca_lm5_accurate" / "pairs" / p_.name).exists())
+        if done:
+            err = {k: np.concatenate([json.loads((bench / k / "pairs" / n).read_text())["errors"] for n in done])
+                   for k in ("tosca_pyfm", "tosca_lm5_accurate")}
+            fig = lambda e: " / ".join(f"{100 * np.mean(e <= t):.1f}" for t in T)  # noqa: E731
+            secs = [json.loads((partial / n).read_text())["timings"]["match"] for n in done]
+            L += [f"The 45-pair pyFM run is unfinished: {len(done)} pairs are done "
+                  f"({', '.join(n[:-5] for n in done)}). On those pairs, from the same 5 landmarks, ICSKM `accurate` scores "
+                  f"{fig(err['tosca_lm5_accurate'])} and pyFM ZoomOut {fig(err['tosca_pyfm'])} within "
+                  f"0.025 / 0.05 / 0.1 / 0.15. pyFM's match took {min(secs):.0f}-{max(secs):.0f} s per pair here (one BLAS "
+                  "thread, the machine shared with development work).", ""]
 
     cross = {k: json.loads((bench / k / "summary.json").read_text()) for k, _ in CROSS if (bench / k / "summary.json").exists()}
     if cross:

@@ -194,8 +194,9 @@ def main() -> None:
             L += [f"The 45-pair pyFM run is unfinished: {len(done)} pairs are done "
                   f"({', '.join(n[:-5] for n in done)}). On those pairs, from the same 5 landmarks, ICSKM `accurate` scores "
                   f"{fig(err['tosca_lm5_accurate'])} and pyFM ZoomOut {fig(err['tosca_pyfm'])} within "
-                  f"0.025 / 0.05 / 0.1 / 0.15. pyFM's match took {min(secs):.0f}-{max(secs):.0f} s per pair here (one BLAS "
-                  "thread, the machine shared with development work).", ""]
+                  f"0.025 / 0.05 / 0.1 / 0.15. pyFM's match took at least {min(secs):.0f} s per pair (one BLAS thread; the "
+                  "run shared the machine and was paused during timing measurements, so its durations are not a speed "
+                  "figure).", ""]
 
     cross = {k: json.loads((bench / k / "summary.json").read_text()) for k, _ in CROSS if (bench / k / "summary.json").exists()}
     if cross:

@@ -1,15 +1,17 @@
-"""The helper process of :func:`icskm_core.spectrum.eigenpairs`: solves spectral windows sent to it.
+"""The helper process of the eigensolver: spectral windows, or whole spectra, sent to it.
 
-Run as ``python -m icskm_core._helper`` by :class:`icskm_core.spectrum.WindowHelper`,
+Run as ``python -m icskm_core._helper`` by :class:`icskm_core.spectrum.Helper`,
 never by hand.  Requests and replies are pickles on stdin and stdout: a
-request is the argument tuple of ``spectrum._solve_window`` (``None`` ends
-the process), a reply ``("ok", (evals, evecs))`` or ``("error", message)``.
+request is ``(name, args)`` with name ``"window"`` (the arguments of
+``spectrum._solve_window``) or ``"spectrum"`` (of ``spectrum._spectrum_worker``);
+``None`` ends the process.  A reply is ``("ok", result)`` or ``("error", message)``.
 A plain subprocess, not :mod:`multiprocessing`: a spawned process would
 import the caller's ``__main__`` again, re-running an unguarded script.
 """
 
 from __future__ import annotations
 
+import os
 import pickle
 import sys
 
@@ -17,19 +19,23 @@ import sys
 def main() -> None:
     from threadpoolctl import threadpool_limits
 
-    from .spectrum import _solve_window
+    from .spectrum import _solve_window, _spectrum_worker
 
-    requests, replies = sys.stdin.buffer, sys.stdout.buffer
+    handlers = {"window": _solve_window, "spectrum": _spectrum_worker}
+    requests = sys.stdin.buffer
+    replies = os.fdopen(os.dup(1), "wb")  # the protocol's own stream ...
+    os.dup2(2, 1)  # ... and anything a library prints goes to stderr
     with threadpool_limits(1):  # the caller's process takes the other core
         while True:
             try:
-                args = pickle.load(requests)
+                request = pickle.load(requests)
             except EOFError:
                 return
-            if args is None:
+            if request is None:
                 return
             try:
-                reply = ("ok", _solve_window(*args))
+                name, args = request
+                reply = ("ok", handlers[name](*args))
             except Exception as exc:  # noqa: BLE001 - reported to the caller, which solves alone
                 reply = ("error", f"{type(exc).__name__}: {exc}")
             pickle.dump(reply, replies, protocol=pickle.HIGHEST_PROTOCOL)

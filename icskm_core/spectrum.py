@@ -246,7 +246,7 @@ class _Found:
 
 def _submit(helper, L, M, k, sigma, seed):
     try:
-        return helper.submit(L, M, k, sigma, seed, k + 30)
+        return helper.submit("window", L, M, k, sigma, seed, k + 30)
     except Exception as exc:  # noqa: BLE001 - a broken helper: the caller solves alone
         log.warning("eigenpairs: the helper process is unavailable (%s)", exc)
         return None
@@ -260,11 +260,15 @@ def _collect(future):
         return None
 
 
-class WindowHelper:
-    """A second process solving spectral windows (``python -m icskm_core._helper``).
+class Helper:
+    """A second process for the eigensolver (``python -m icskm_core._helper``):
+    spectral windows of one spectrum, or whole spectra of other meshes.
 
     :meth:`submit` returns a future; the pickles travel on the helper's
     pipes from a thread of this process, so the caller keeps solving.
+    A plain subprocess, not :mod:`multiprocessing`: a spawned process
+    imports the caller's ``__main__`` again, which re-runs (and there
+    breaks) a script without a main guard.
     """
 
     def __init__(self):
@@ -280,8 +284,9 @@ class WindowHelper:
                                       stdout=subprocess.PIPE, env=env)
         self._io = ThreadPoolExecutor(1, thread_name_prefix="icskm-eigen-helper")
 
-    def submit(self, *args):
-        return self._io.submit(self._call, args)
+    def submit(self, request: str, *args):
+        """``request`` is ``"window"`` (the arguments of ``_solve_window``) or ``"spectrum"`` (of ``_spectrum_worker``)."""
+        return self._io.submit(self._call, (request, args))
 
     def _call(self, args):
         import pickle
@@ -305,10 +310,10 @@ class WindowHelper:
         self._io.shutdown(wait=False, cancel_futures=True)
 
 
-def _helper_pool() -> WindowHelper | None:
-    """The helper process for windows solved ahead, or None where one cannot start."""
+def _helper_pool() -> Helper | None:
+    """A helper process, or None where one cannot start."""
     try:
-        return WindowHelper()
+        return Helper()
     except Exception as exc:  # noqa: BLE001
         log.warning("eigenpairs: no helper process (%s); solving in one process", exc)
         return None
@@ -500,7 +505,8 @@ def _cached(mesh, k: int) -> Spectrum | None:
     return hit
 
 
-def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | None = 70) -> Spectrum:
+def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | None = 70,
+                     workers: int | None = None) -> Spectrum:
     """Eigenpairs of ``mesh`` scaled to unit area, cached on disk.
 
     Parameters
@@ -510,7 +516,7 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
         Eigenpairs wanted (clipped to ``n_vertices - 1`` with a warning).
     cache : bool
         Read and write the on-disk cache (see :mod:`icskm_core.cache`).
-    window : int or None
+    window, workers : int or None
         See :func:`eigenpairs`.
     """
     from . import cache as _cache
@@ -531,7 +537,7 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
     k = min(k, len(core) - 1)
     L, M = laplacian(np.asarray(mesh.V)[core] * scale, F_core)
     t1 = time.perf_counter()
-    evals, evecs = eigenpairs(L, M, k, window=window)
+    evals, evecs = eigenpairs(L, M, k, window=window, workers=workers)
     t2 = time.perf_counter()
     mass = M.diagonal().copy()
     if evecs[:, 0] @ mass < 0:
@@ -545,10 +551,8 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
 
 
 def _spectrum_worker(mesh, k, cache, window):
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(1):  # two solves share the cores: one BLAS thread each
-        return compute_spectrum(mesh, k, cache=cache, window=window)
+    """A spectrum solved in a helper process (whose BLAS has one thread): its windows one after the other."""
+    return compute_spectrum(mesh, k, cache=cache, window=window, workers=1)
 
 
 def compute_spectra(meshes, k: int = 200, *, cache: bool = True, window: int | None = 70,
@@ -560,12 +564,11 @@ def compute_spectra(meshes, k: int = 200, *, cache: bool = True, window: int | N
 
     The shift-invert solve is mostly single-threaded sparse factorisation and
     solves under Python's GIL, so two threads were measured slower than one
-    after the other; two large uncached meshes are solved in two worker
-    processes instead (the cold ``icskm match`` of ``BENCHMARKS.md``).
-    Cached or small meshes are done in process.
+    after the other; of several large uncached meshes every second one is
+    solved in a helper process (:class:`Helper`) while this process solves
+    the others (the cold ``icskm match`` of ``BENCHMARKS.md``).  Cached or
+    small meshes are done in process.
     """
-    import os
-
     meshes = list(meshes)
     out: list[Spectrum | None] = [None] * len(meshes)
     todo = []
@@ -578,19 +581,21 @@ def compute_spectra(meshes, k: int = 200, *, cache: bool = True, window: int | N
         else:
             todo.append(i)
     big = [i for i in todo if meshes[i].n_vertices >= PARALLEL_MIN_VERTICES]
-    workers = min(len(big), os.cpu_count() or 1)
-    if parallel and workers >= 2:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
+    helper = _helper_pool() if parallel and len(big) >= 2 and (os.cpu_count() or 1) >= 2 else None
+    if helper is not None:
+        from threadpoolctl import threadpool_limits
 
-        # spawn, not fork: the caller may be a GUI with threads running
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
-            futures = {i: pool.submit(_spectrum_worker, meshes[i], k, cache, window) for i in big}
-            for i, f in futures.items():
-                out[i] = f.result()
-        log.info("spectra of %d meshes solved in %d processes", len(big), workers)
+        try:
+            away = {i: helper.submit("spectrum", meshes[i], k, cache, window) for i in big[1::2]}
+            with threadpool_limits(1):  # the helper takes the other core
+                for i in big[::2]:
+                    out[i] = compute_spectrum(meshes[i], k, cache=cache, window=window, workers=1)
+            for i, f in away.items():
+                out[i] = _collect(f)  # None on a failure: solved below, in process
+        finally:
+            helper.close()
+        log.info("spectra of %d meshes solved in 2 processes", len(big))
     for i in todo:
         if out[i] is None:
             out[i] = compute_spectrum(meshes[i], k, cache=cache, window=window)
     return out
-

@@ -60,7 +60,7 @@ def test_a_failing_helper_costs_only_time(sphere, monkeypatch, caplog):
     def broken(self, args):
         raise RuntimeError("helper died")
 
-    monkeypatch.setattr(spectrum.WindowHelper, "_call", broken)
+    monkeypatch.setattr(spectrum.Helper, "_call", broken)
     L, M = laplacian(sphere.V / np.sqrt(sphere.area), sphere.F)
     w, U = eigenpairs(L, M, 120, window=30, workers=2)
     assert residuals(L, M, w, U).max() < 1e-8
@@ -119,3 +119,23 @@ def test_two_large_spectra_solved_in_worker_processes_equal_the_serial_ones(monk
         # eigenvectors up to sign (and rotation within the sphere's degenerate clusters): compare spans
         G = p.evecs.T @ (s.mass[:, None] * s.evecs)
         np.testing.assert_allclose(np.linalg.svd(G, compute_uv=False), 1.0, atol=1e-6)
+
+
+def test_spectra_side_by_side_from_a_script_without_a_main_guard(tmp_path):
+    # a spawned worker would import this script again and break (BrokenProcessPool): the helper is a plain subprocess
+    import subprocess
+    import sys
+
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "import icskm_core.spectrum as S\n"
+        "from icskm_core.mesh import Mesh\n"
+        "from icskm_core.shapes import icosphere\n"
+        "S.PARALLEL_MIN_VERTICES = 100\n"
+        "a, b = Mesh(*icosphere(3), name='a'), Mesh(*icosphere(3, radius=2.0), name='b')\n"
+        "print('RUN')\n"
+        "sa, sb = S.compute_spectra([a, b], 12, cache=False)\n"
+        "print('OK', abs(sa.evals - sb.evals).max() < 1e-6)\n")
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.count("RUN") == 1 and "OK True" in r.stdout, r.stdout

@@ -90,12 +90,12 @@ class EngineDied(RuntimeError):
 def _serve() -> None:
     """The engine process (``python -m app.engine``): read ``(fn, args)``, send every event of ``fn(*args)``
     as a pickle, then ``("done",)`` or ``("raised", exc)``."""
-    import os
     import pickle
     import sys
 
-    out = os.fdopen(os.dup(1), "wb")  # the protocol's own stream ...
-    os.dup2(2, 1)  # ... and anything a library prints goes to stderr
+    from icskm_core.subprocess_io import protocol_stream
+
+    out = protocol_stream()
     fn, args = pickle.load(sys.stdin.buffer)
 
     def send(msg):
@@ -122,27 +122,21 @@ class EngineProcess:
 
     Its BLAS gets one thread fewer than the machine's cores
     (``ICSKM_ENGINE_THREADS`` overrides), so that the GUI thread always
-    finds a core.  A plain ``python -m app.engine`` subprocess, not :mod:`multiprocessing`:
-    a spawned process would import the caller's ``__main__`` again (a script
-    without a main guard would start a second studio).
+    finds a core.  A plain ``python -m app.engine`` subprocess
+    (:mod:`icskm_core.subprocess_io`): a spawned one would import the
+    caller's ``__main__`` again (a script without a main guard would start a
+    second studio).
     """
 
     def __init__(self, fn, *args):
         import os
         import pickle
-        import subprocess
-        import sys
-        from pathlib import Path
 
-        env = dict(os.environ)
+        from icskm_core.subprocess_io import start_child
+
         # one core stays with the GUI (its renders are software-rasterised on machines without a GPU)
-        threads = os.environ.get("ICSKM_ENGINE_THREADS") or str(max(1, (os.cpu_count() or 1) - 1))
-        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-            env[var] = threads
-        root = str(Path(__file__).resolve().parents[1])  # import these very packages
-        env["PYTHONPATH"] = os.pathsep.join([root] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
-        self._proc = subprocess.Popen([sys.executable, "-m", "app.engine"], stdin=subprocess.PIPE,
-                                      stdout=subprocess.PIPE, env=env)
+        threads = os.environ.get("ICSKM_ENGINE_THREADS") or max(1, (os.cpu_count() or 1) - 1)
+        self._proc = start_child("app.engine", blas_threads=threads)
         self._stopped = False
         self._request = pickle.dumps((fn, args), protocol=pickle.HIGHEST_PROTOCOL)
 

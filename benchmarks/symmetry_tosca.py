@@ -27,30 +27,15 @@ SHAPES = [("tosca", "cat0"), ("tosca", "centaur0"), ("tosca", "david0"), ("tosca
 
 
 def landmark_scores(data, ds, name, mesh, p2p):
-    """Per pair direction i -> j: the map's distance to the annotated partner,
-    the annotation's offset from the trilaterated mirror of i, the map's
-    distance to that mirror; and the axis landmarks' distances to themselves."""
-    import numpy as np
-
+    """``evaluate.symmetry_landmark_errors`` on the shape's ``.pid`` / ``.sym.info``: pairs, axis, offset, mirror."""
     from icskm_core.bench import Dataset, read_sym_info
-    from icskm_core.evaluate import trilaterate_mirrors
-    from icskm_core.geodesic import DistanceSolver
+    from icskm_core.evaluate import symmetry_landmark_errors
     from icskm_core.io import read_pid
 
     dset = Dataset(data / ds)
-    pid = read_pid(dset.landmark_file(name, ".pid"))
     pairs, axis = read_sym_info(dset.landmark_file(name, ".sym.info"))
-    sol = DistanceSolver(mesh.V, mesh.F)
-    s = np.sqrt(mesh.area)
-    partner = np.full(len(pid), -1)
-    partner[pairs[:, 0]], partner[pairs[:, 1]], partner[axis] = pairs[:, 1], pairs[:, 0], axis
-    mirror, _ = trilaterate_mirrors(mesh, pid, partner, solver=sol)
-    i, j = np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]
-    d_pairs = sol.between(pid[j], p2p[pid[i]]) / s
-    offset = sol.between(pid[j], mirror[i]) / s
-    d_mirror = sol.between(mirror[i], p2p[pid[i]]) / s
-    d_axis = sol.between(pid[axis], p2p[pid[axis]]) / s
-    return d_pairs, d_axis, offset, d_mirror
+    e = symmetry_landmark_errors(mesh, p2p, read_pid(dset.landmark_file(name, ".pid")), pairs, axis)
+    return e["pairs"], e["axis"], e["offset"], e["mirror"]
 
 
 def main() -> None:

@@ -5,13 +5,11 @@ never by hand.  Requests and replies are pickles on stdin and stdout: a
 request is ``(name, args)`` with name ``"window"`` (the arguments of
 ``spectrum._solve_window``) or ``"spectrum"`` (of ``spectrum._spectrum_worker``);
 ``None`` ends the process.  A reply is ``("ok", result)`` or ``("error", message)``.
-A plain subprocess, not :mod:`multiprocessing`: a spawned process would
-import the caller's ``__main__`` again, re-running an unguarded script.
+(See :mod:`icskm_core.subprocess_io`.)
 """
 
 from __future__ import annotations
 
-import os
 import pickle
 import sys
 
@@ -20,11 +18,11 @@ def main() -> None:
     from threadpoolctl import threadpool_limits
 
     from .spectrum import _solve_window, _spectrum_worker
+    from .subprocess_io import protocol_stream
 
     handlers = {"window": _solve_window, "spectrum": _spectrum_worker}
     requests = sys.stdin.buffer
-    replies = os.fdopen(os.dup(1), "wb")  # the protocol's own stream ...
-    os.dup2(2, 1)  # ... and anything a library prints goes to stderr
+    replies = protocol_stream()
     with threadpool_limits(1):  # the caller's process takes the other core
         while True:
             try:

@@ -13,7 +13,7 @@ import numpy as np
 from .geodesic import DistanceSolver, farthest_point_sampling
 
 __all__ = ["THRESHOLDS", "geodesic_errors", "errors_allowing_symmetry", "summarise", "cumulative_curve", "ProtocolSamples",
-           "trilaterate_mirrors"]
+           "trilaterate_mirrors", "symmetry_landmark_errors"]
 
 #: thresholds reported by the CLI and the benchmark
 THRESHOLDS = (0.025, 0.05, 0.1, 0.15, 0.25)
@@ -134,3 +134,26 @@ def trilaterate_mirrors(mesh, landmarks: np.ndarray, partner: np.ndarray, *,
         mirror[j] = int(np.argmin(misfit))
         fit[j] = float(misfit[mirror[j]])
     return mirror, fit
+
+
+def symmetry_landmark_errors(mesh, p2p: np.ndarray, landmarks: np.ndarray, pairs: np.ndarray, axis: np.ndarray, *,
+                             solver: DistanceSolver | None = None) -> dict[str, np.ndarray]:
+    """A self-map scored on a symmetry annotation (``.sym.info``), all / sqrt(area).
+
+    Per pair direction i -> j (``pairs`` both ways): ``"pairs"`` the map's
+    distance to the annotated partner, ``"offset"`` the annotated partner's
+    distance to the trilaterated mirror of i (:func:`trilaterate_mirrors`),
+    ``"mirror"`` the map's distance to that mirror; ``"axis"`` each axis
+    landmark's distance to its own image.
+    """
+    landmarks, pairs, axis = (np.asarray(a, np.int64) for a in (landmarks, pairs, axis))
+    solver = solver or DistanceSolver(mesh.V, mesh.F)
+    s = np.sqrt(mesh.area)
+    partner = np.full(len(landmarks), -1)
+    partner[pairs[:, 0]], partner[pairs[:, 1]], partner[axis] = pairs[:, 1], pairs[:, 0], axis
+    mirror, _ = trilaterate_mirrors(mesh, landmarks, partner, solver=solver)
+    i, j = np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]
+    return {"pairs": solver.between(landmarks[j], p2p[landmarks[i]]) / s,
+            "offset": solver.between(landmarks[j], mirror[i]) / s,
+            "mirror": solver.between(mirror[i], p2p[landmarks[i]]) / s,
+            "axis": solver.between(landmarks[axis], p2p[landmarks[axis]]) / s}

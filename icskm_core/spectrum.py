@@ -265,23 +265,16 @@ class Helper:
     spectral windows of one spectrum, or whole spectra of other meshes.
 
     :meth:`submit` returns a future; the pickles travel on the helper's
-    pipes from a thread of this process, so the caller keeps solving.
-    A plain subprocess, not :mod:`multiprocessing`: a spawned process
-    imports the caller's ``__main__`` again, which re-runs (and there
-    breaks) a script without a main guard.
+    pipes from a thread of this process, so the caller keeps solving
+    (see :mod:`icskm_core.subprocess_io` for why a plain subprocess).
     """
 
     def __init__(self):
-        import subprocess
-        import sys
         from concurrent.futures import ThreadPoolExecutor
-        from pathlib import Path
 
-        env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
-        root = str(Path(__file__).resolve().parents[1])  # import this very icskm_core
-        env["PYTHONPATH"] = os.pathsep.join([root] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
-        self._proc = subprocess.Popen([sys.executable, "-m", "icskm_core._helper"], stdin=subprocess.PIPE,
-                                      stdout=subprocess.PIPE, env=env)
+        from .subprocess_io import start_child
+
+        self._proc = start_child("icskm_core._helper", blas_threads=1)
         self._io = ThreadPoolExecutor(1, thread_name_prefix="icskm-eigen-helper")
 
     def submit(self, request: str, *args):

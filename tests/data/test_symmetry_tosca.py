@@ -24,8 +24,7 @@ import pytest
 
 from icskm_core import read_mesh
 from icskm_core.bench import Dataset, read_sym_info
-from icskm_core.evaluate import trilaterate_mirrors
-from icskm_core.geodesic import DistanceSolver
+from icskm_core.evaluate import symmetry_landmark_errors
 from icskm_core.io import read_pid
 from icskm_core.symmetry import symmetry_map
 
@@ -44,19 +43,9 @@ def _scores(data, ds, name):
     mesh = read_mesh(data / ds / "meshes" / f"{name}.off")
     r = symmetry_map(mesh)
     dset = Dataset(data / ds)
-    pid = read_pid(dset.landmark_file(name, ".pid"))
     pairs, axis = read_sym_info(dset.landmark_file(name, ".sym.info"))
-    sol = DistanceSolver(mesh.V, mesh.F)
-    s = np.sqrt(mesh.area)
-    partner = np.full(len(pid), -1)
-    partner[pairs[:, 0]], partner[pairs[:, 1]], partner[axis] = pairs[:, 1], pairs[:, 0], axis
-    mirror, _ = trilaterate_mirrors(mesh, pid, partner, solver=sol)
-    i, j = np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]
-    return {"orientation": r.orientation,
-            "pairs": sol.between(pid[j], r.p2p[pid[i]]) / s,  # to the annotated partner
-            "offset": sol.between(pid[j], mirror[i]) / s,  # annotated partner to trilaterated mirror
-            "mirror": sol.between(mirror[i], r.p2p[pid[i]]) / s,  # to the trilaterated mirror
-            "axis": sol.between(pid[axis], r.p2p[pid[axis]]) / s}
+    return dict(symmetry_landmark_errors(mesh, r.p2p, read_pid(dset.landmark_file(name, ".pid")), pairs, axis),
+                orientation=r.orientation)
 
 
 @pytest.mark.parametrize("ds, name", [pytest.param(*s, marks=pytest.mark.xfail(strict=True, reason=KNOWN_SHORT[s[1]]))

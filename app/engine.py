@@ -23,7 +23,23 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["match_events", "symmetry_events", "EngineProcess", "EngineDied"]
+__all__ = ["frame_count", "frame_label", "match_events", "symmetry_events", "EngineProcess", "EngineDied"]
+
+
+def frame_count(opts) -> int:
+    """Frames a match run shows: every iteration of every run, the kept run (with restarts), the polish."""
+    return opts.restarts * opts.iters + (opts.restarts > 1) + opts.polish
+
+
+def frame_label(opts, frame: int) -> str:
+    """What frame ``frame`` (1-based) of a run with ``opts`` shows, for the status line."""
+    n_it = opts.restarts * opts.iters
+    if frame <= n_it:
+        run, it = divmod(frame - 1, opts.iters)
+        return f"iteration {it + 1}/{opts.iters}" + (f" of run {run + 1}/{opts.restarts}" if opts.restarts > 1 else "")
+    if opts.restarts > 1 and frame == n_it + 1:
+        return "the best run kept"
+    return f"polish {frame - n_it - (opts.restarts > 1)}/{opts.polish}"
 
 
 def match_events(source, target, opts, pairs, init, want_distortion: bool, want_geodesic: bool):
@@ -44,6 +60,8 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
         return per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k], p2p_yx, anchors,
                                      opts.kernel)
 
+    n_frames, run = frame_count(opts), 0
+    after_runs = opts.restarts * opts.iters + (opts.restarts > 1)  # frames before the polish
     for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
         if isinstance(ev, IterationState):
             if len(spectra) == 2:  # the display needs every iteration's dense maps: the fast search
@@ -51,16 +69,24 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
             else:
                 p2p_xy, p2p_yx = ev.maps()
             last_distortion, last_k, last_map = ev.distortion, ev.k, p2p_xy
-            yield ("iteration", ev.iteration, ev.n_iterations + opts.polish, ev.distortion, p2p_xy, p2p_yx,
+            yield ("iteration", run * opts.iters + ev.iteration, n_frames, ev.distortion, p2p_xy, p2p_yx,
                    ev.elapsed, distortion_map(p2p_yx, ev.k))
+        elif ev.name == "select":  # the kept run's maps come back as a frame of their own
+            st, (p2p_xy, p2p_yx) = ev.payload["state"], ev.payload["maps"]
+            last_distortion, last_k, last_map = st.distortion, st.k, p2p_xy
+            yield ("phase", f"{ev.name}: {ev.detail}")
+            yield ("iteration", after_runs, n_frames, st.distortion, p2p_xy, p2p_yx, time.perf_counter() - t_run,
+                   distortion_map(p2p_yx, st.k))
         elif ev.name == "polish":
             r = ev.payload  # a RefineState: both maps refined on every vertex
             last_map = r.p2p_xy
-            yield ("iteration", opts.iters + r.iteration, opts.iters + r.n_iterations, last_distortion, r.p2p_xy,
+            yield ("iteration", after_runs + r.iteration, n_frames, last_distortion, r.p2p_xy,
                    r.p2p_yx, time.perf_counter() - t_run, distortion_map(r.p2p_yx, last_k))
         else:
             if ev.name == "spectrum":
                 spectra.append(ev.payload)
+            elif ev.name == "restart":
+                run = ev.payload
             yield ("phase", f"{ev.name}: {ev.detail}")
     if want_geodesic and last_map is not None:
         # the benchmark's figure for the map shown: geodesic error at 1024 evenly spread samples

@@ -24,7 +24,7 @@ from icskm_core import PRESETS, InputError
 from icskm_core.icskm import Options
 from icskm_core.kernels import parse_kernel
 
-from .engine import EngineProcess, match_events, symmetry_events
+from .engine import EngineProcess, frame_count, frame_label, match_events, symmetry_events
 from .model import Session
 
 log = logging.getLogger(__name__)
@@ -208,11 +208,13 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.p_method.addItems(["icskm", "icp"])
         self.p_orient = QtWidgets.QCheckBox("drop flipped triangles")
         self.p_seed = QtWidgets.QSpinBox(minimum=0, maximum=2**31 - 1)
+        self.p_restarts = QtWidgets.QSpinBox(minimum=1, maximum=20)
+        self.p_restarts.setToolTip("runs of the iterations with seeds seed, seed + 1, ...; the smoothest map is kept")
         self.p_polish = QtWidgets.QSpinBox(minimum=0, maximum=50)
         self.p_polish.setToolTip("iterations of the bijective refinement after the last ICSKM iteration (0: none)")
         for label, w in (("k", self.p_k), ("iterations", self.p_iters), ("samples", self.p_samples), ("beta", self.p_beta),
                          ("kernel", self.p_kernel), ("method", self.p_method), ("orientation", self.p_orient), ("seed", self.p_seed),
-                         ("polish", self.p_polish)):
+                         ("restarts", self.p_restarts), ("polish", self.p_polish)):
             form.addRow(label, w)
         h = QtWidgets.QHBoxLayout()
         self.run_button = QtWidgets.QPushButton("Run ICSKM")
@@ -651,6 +653,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.p_method.setCurrentText(o.method)
         self.p_orient.setChecked(o.orientation_filter)
         self.p_seed.setValue(o.seed)
+        self.p_restarts.setValue(o.restarts)
         self.p_polish.setValue(o.polish)
         self._k_start = o.k_start
         self._preset_options = o  # what the panel does not show (sampling, search) comes from the preset
@@ -661,7 +664,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         return replace(self._preset_options, k=k, iters=self.p_iters.value(), samples=self.p_samples.value(),
                        beta=self.p_beta.value(), kernel=parse_kernel(self.p_kernel.text()), method=self.p_method.currentText(),
                        orientation_filter=self.p_orient.isChecked(), seed=self.p_seed.value(), k_start=k_start,
-                       polish=self.p_polish.value())
+                       restarts=self.p_restarts.value(), polish=self.p_polish.value())
 
     # ------------------------------------------------------------- running
     def _busy(self, busy: bool):
@@ -690,7 +693,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         init = "landmarks" if len(pairs) >= 3 else "auto"
         if s.p2p_xy is not None and len(s.p2p_xy) == s.source.n_vertices:
             init = np.array(s.p2p_xy)  # warm start from the map shown
-        self.progress.setRange(0, opts.iters + opts.polish)
+        self.progress.setRange(0, frame_count(opts))
         self.progress.setValue(0)
         self._busy(True)
         self.status.setText("computing spectra...")
@@ -735,9 +738,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.session.set_result(p2p_xy, p2p_yx, it, dist, elapsed, dmap)
         self.progress.setValue(it)
         eta = elapsed / it * (n - it)
-        iters = self.session.options.iters
-        step = f"iteration {it}/{iters}" if it <= iters else f"polish {it - iters}/{n - iters}"
-        self._run_status = f"{step}  distortion {dist:.3e}  elapsed {elapsed:.1f}s  ETA {eta:.1f}s"
+        self._run_status = f"{frame_label(self.session.options, it)}  distortion {dist:.3e}  elapsed {elapsed:.1f}s  ETA {eta:.1f}s"
         self.status.setText(self._run_status)
         if self.frames_dir is not None:
             self.frames_dir.mkdir(parents=True, exist_ok=True)
@@ -757,7 +758,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._busy(False)
         if self.last_error is None:
             n = len(self.session.frames)
-            done = n and n == self.session.options.iters + self.session.options.polish
+            done = n and n == frame_count(self.session.options)
             text = self._run_status.split("  ETA")[0] + ("  done" if done else "  cancelled: last map kept")
             if self.evaluation is not None:
                 text += "\n" + self._evaluation_line()

@@ -85,6 +85,13 @@ class Options:
         integrals over the surface however unevenly the mesh is sampled
         (TOSCA's cats: the vertex areas' coefficient of variation is 1.1).
         ``"area"`` needs ``mass_x`` in :func:`iterate`.
+    restarts : int
+        Runs of the iterations from the same initial map, with seeds
+        ``seed``, ``seed + 1``, ...; the run whose dense maps have the lowest
+        :func:`~icskm_core.refine.pullback_residual` is kept.  The random
+        samples decide which local minimum a run ends in (a tail folded onto
+        a leg in some runs, not in others); 1 = a single run (the paper).
+        Applied by :func:`~icskm_core.pipeline.match_iter`.
     polish : int
         Iterations of the bijective refinement run on the final maps
         (:mod:`icskm_core.refine`, every vertex, both directions); 0 = none
@@ -107,6 +114,7 @@ class Options:
     nn_points: int | None = None
     dense_nn: str = "exact"
     sampling: str = "uniform"
+    restarts: int = 1
     polish: int = 0
     seed: int = 0
 
@@ -120,7 +128,7 @@ class Options:
             raise ValueError(f"sampling must be one of {SAMPLING}, got {self.sampling!r}")
         if self.nn_points is not None and (not isinstance(self.nn_points, (int, np.integer)) or self.nn_points < 10):
             raise ValueError(f"nn_points must be None or an integer >= 10, got {self.nn_points!r}")
-        for name, lo in (("k", 2), ("iters", 1), ("samples", 3), ("polish", 0)):
+        for name, lo in (("k", 2), ("iters", 1), ("samples", 3), ("restarts", 1), ("polish", 0)):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or v < lo:
                 raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import init as _init
 from .icskm import IterationState, Options, iterate
-from .refine import bijective_refine_iter
+from .refine import bijective_refine_iter, pullback_residual
 from .spectrum import Spectrum, compute_spectra
 from .validation import check_landmarks, check_map
 
@@ -27,7 +27,12 @@ __all__ = ["Phase", "MatchResult", "match_iter", "match"]
 
 @dataclass(frozen=True)
 class Phase:
-    """A step other than an ICSKM iteration (``name`` in spectrum, init, maps, polish), with its time."""
+    """A step other than an ICSKM iteration, with its time.
+
+    ``name`` is one of spectrum, init, restart (a run of the iterations
+    begins), candidate (a run ended; payload: its score), select (payload:
+    the kept run's last state and dense maps), maps, polish.
+    """
 
     name: str
     detail: str
@@ -86,7 +91,9 @@ def match_iter(
 ) -> Iterator[Event]:
     """Match two meshes, yielding a :class:`Phase` per preparation step and
     an :class:`~icskm_core.icskm.IterationState` per iteration; with
-    ``options.polish``, then a ``maps`` phase (payload: both dense maps) and
+    ``options.restarts > 1``, each run of the iterations is framed by a
+    ``restart`` and a ``candidate`` phase and the runs end with a ``select``
+    phase (the kept run); with ``options.polish``, then a ``maps`` phase (payload: both dense maps) and
     one ``polish`` phase per refinement iteration (payload: a
     :class:`~icskm_core.refine.RefineState`).
 
@@ -148,13 +155,32 @@ def match_iter(
         start = _init.Start(p2p=start.dense(sx, sy))  # its first target samples pair through a dense map
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
-    last = None
-    for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, start.p2p, options, C_init=start.C, landmarks=lm,
-                        F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals, mass_x=sx.mass):
-        yield last
+    n_runs = options.restarts
+    best = None  # (score, run, last state, maps)
+    for run in range(n_runs):
+        run_options = replace(options, seed=options.seed + run)
+        if n_runs > 1:
+            yield Phase("restart", f"{run + 1}/{n_runs} (seed {run_options.seed})", 0.0, run)
+        last = None
+        for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, start.p2p, run_options, C_init=start.C,
+                            landmarks=lm, F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals, mass_x=sx.mass):
+            yield last
+        if n_runs > 1:
+            t = time.perf_counter()
+            maps = last.maps()
+            score = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, *maps)
+            yield Phase("candidate", f"run {run + 1}: pullback residual {score:.4g}", time.perf_counter() - t,
+                        {"run": run, "score": score})
+            if best is None or score < best[0]:
+                best = (score, run, last, maps)
+    maps = None
+    if best is not None:
+        _, run, last, maps = best
+        log.info("restarts: run %d of %d kept (pullback residual %.4g)", run + 1, n_runs, best[0])
+        yield Phase("select", f"run {run + 1} of {n_runs} kept", 0.0, {"run": run, "state": last, "maps": maps})
     if options.polish and last is not None:
         t = time.perf_counter()
-        p_xy, p_yx = last.maps()
+        p_xy, p_yx = maps if maps is not None else last.maps()
         yield Phase("maps", "from the last C", time.perf_counter() - t, (p_xy, p_yx))
         for r in bijective_refine_iter(sx.evecs, sy.evecs, sx.mass, sy.mass, p_xy, p_yx, k=last.k,
                                        iters=options.polish, search=options.dense_nn):
@@ -180,6 +206,7 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     info: dict = {}
     state = None
     polished = None
+    run = 0
     t_it = t_end = None
     for ev in match_iter(mesh_x, mesh_y, options, **kwargs):
         if isinstance(ev, Phase):
@@ -188,6 +215,14 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             elif ev.name == "init":
                 timings["init"] = ev.seconds
                 info = ev.payload["info"]
+            elif ev.name == "restart":
+                run = ev.payload
+            elif ev.name == "candidate":
+                info.setdefault("restarts", []).append({"run": ev.payload["run"], "seed": options.seed + ev.payload["run"],
+                                                        "pullback_residual": ev.payload["score"]})
+            elif ev.name == "select":
+                state, polished = ev.payload["state"], ev.payload["maps"]
+                info["kept_run"] = ev.payload["run"]
             elif ev.name == "maps":
                 timings["final_map"] = ev.seconds
                 polished = ev.payload
@@ -196,12 +231,15 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
                 polished = (ev.payload.p2p_xy, ev.payload.p2p_yx)
             if ev.name in ("spectrum", "init"):
                 t_it = time.perf_counter()
-            elif t_end is None:
-                t_end = time.perf_counter() - ev.seconds  # the iterations ended where the maps began
+            elif ev.name in ("select", "maps", "polish") and t_end is None:
+                t_end = time.perf_counter() - ev.seconds  # the iterations (and the scoring of restarts) ended here
         else:
             state = ev
-            history.append({"iteration": ev.iteration, "k": ev.k, "distortion": ev.distortion,
-                            "n_pairs": ev.n_pairs, "seconds": ev.timings["total"]})
+            entry = {"iteration": ev.iteration, "k": ev.k, "distortion": ev.distortion,
+                     "n_pairs": ev.n_pairs, "seconds": ev.timings["total"]}
+            if options.restarts > 1:
+                entry["run"] = run
+            history.append(entry)
         if progress is not None:
             progress(ev)
     timings["iterations"] = (t_end if t_end is not None else time.perf_counter()) - t_it

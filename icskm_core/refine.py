@@ -39,7 +39,7 @@ from .nn import nearest, nearest_ivf
 
 log = logging.getLogger(__name__)
 
-__all__ = ["RefineState", "bijective_refine_iter", "bijective_refine", "pullback_C"]
+__all__ = ["RefineState", "bijective_refine_iter", "bijective_refine", "pullback_C", "pullback_residual"]
 
 
 def pullback_C(Phi_to: np.ndarray, mass_to: np.ndarray, Phi_from_at_map: np.ndarray) -> np.ndarray:
@@ -49,6 +49,27 @@ def pullback_C(Phi_to: np.ndarray, mass_to: np.ndarray, Phi_from_at_map: np.ndar
     ``Phi_to``'s vertices: row i is ``Phi_from[p2p[i]]``.
     """
     return Phi_to.T @ (np.asarray(mass_to)[:, None] * Phi_from_at_map)
+
+
+def pullback_residual(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, mass_y: np.ndarray,
+                      p2p_xy: np.ndarray, p2p_yx: np.ndarray, k: int = 50) -> float:
+    """How far a pair of maps is from carrying smooth functions to smooth functions.
+
+    For each direction, the first ``k`` eigenfunctions of the other shape are
+    pulled back through the map and projected onto this shape's first ``k``;
+    the score is the mass-weighted squared remainder, summed over both
+    directions.  A map that is smooth (near-isometric) keeps low-frequency
+    functions low-frequency: the remainder is small.  A map that folds a part
+    onto the wrong one (a tail onto a leg) tears them: the remainder grows.
+    Used to choose among restarts of the same pair (lower is better); the
+    figures behind that choice are in ``BENCHMARKS.md``.
+    """
+    k = min(k, Phi_x.shape[1], Phi_y.shape[1])
+    total = 0.0
+    for P, mass, Q_at_map in ((Phi_x[:, :k], mass_x, Phi_y[p2p_xy, :k]), (Phi_y[:, :k], mass_y, Phi_x[p2p_yx, :k])):
+        R = Q_at_map - P @ pullback_C(P, mass, Q_at_map)
+        total += float(np.einsum("i,ij,ij->", np.asarray(mass, float), R, R))
+    return total
 
 
 @dataclass(frozen=True)

@@ -78,6 +78,30 @@ def test_polish_iterations_arrive_as_frames_after_the_iterations(window, qtbot):
     np.testing.assert_array_equal(rgb, position_colours(window.session.source.V)[frames[-1].p2p_yx])
 
 
+def test_restarts_arrive_as_frames_and_the_kept_run_is_shown(window, qtbot):
+    window.p_restarts.setValue(2)
+    window.p_polish.setValue(1)
+    _run(window, qtbot)
+    frames = window.session.frames
+    # 2 runs of 6 iterations, the kept run's maps, 1 polish iteration
+    assert [f.iteration for f in frames] == list(range(1, 15)) and window.progress.maximum() == 14
+    assert "polish 1/1" in window.status.text() and "done" in window.status.text()
+    kept = frames[12]
+    assert any(np.array_equal(kept.p2p_xy, frames[i].p2p_xy) for i in (5, 11))  # the last map of one of the runs
+    np.testing.assert_array_equal(window.session.p2p_yx, frames[-1].p2p_yx)
+
+
+def test_frame_labels():
+    from app.engine import frame_count, frame_label
+    from icskm_core import Options
+
+    o = Options(iters=3, restarts=2, polish=2)
+    assert frame_count(o) == 9
+    assert [frame_label(o, i) for i in (1, 4, 7, 8, 9)] == [
+        "iteration 1/3 of run 1/2", "iteration 1/3 of run 2/2", "the best run kept", "polish 1/2", "polish 2/2"]
+    assert frame_label(Options(iters=3), 2) == "iteration 2/3" and frame_count(Options(iters=3, polish=1)) == 4
+
+
 def test_presets_set_what_the_panel_does_not_show(window):
     from icskm_core import PRESETS
 

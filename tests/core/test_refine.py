@@ -1,10 +1,12 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from icskm_core.icskm import Options
 from icskm_core.mesh import Mesh
 from icskm_core.pipeline import Phase, match, match_iter
-from icskm_core.refine import bijective_refine, bijective_refine_iter, pullback_C
+from icskm_core.refine import bijective_refine, bijective_refine_iter, pullback_C, pullback_residual
 from icskm_core.shapes import bend, icosphere
 from icskm_core.spectrum import compute_spectrum
 
@@ -80,3 +82,43 @@ def test_match_polishes_when_asked(pair):
     assert "polish" not in plain.timings
     err = lambda p: np.linalg.norm(Y.V[p] - Y.V, axis=1).mean()  # noqa: E731
     assert err(res.p2p_xy) <= err(plain.p2p_xy) + 1e-12
+
+
+def test_pullback_residual_is_zero_for_the_identity_and_grows_as_the_map_tears(pair):
+    X, _, sx, _ = pair
+    ident = np.arange(X.n_vertices)
+    score = lambda p: pullback_residual(sx.evecs, sx.evecs, sx.mass, sx.mass, p, p, k=20)  # noqa: E731
+    assert score(ident) < 1e-10
+    rng = np.random.default_rng(0)
+    scores = []
+    for frac in (0.02, 0.1, 0.3):
+        p = ident.copy()
+        moved = rng.choice(X.n_vertices, int(frac * X.n_vertices), replace=False)
+        p[moved] = rng.permutation(moved)  # those vertices land anywhere among themselves: a torn map
+        scores.append(score(p))
+    assert scores[0] > 1e-3 and scores[0] < scores[1] < scores[2]
+
+
+def test_restarts_keep_the_run_with_the_lowest_residual(pair):
+    X, Y, sx, sy = pair
+    lm = np.array([[i, i] for i in (0, 40, 200, 400, 600)])
+    base = Options(k=30, iters=6, samples=150, k_start=6, beta=1.0, seed=3)
+    o = replace(base, restarts=3)
+    events = list(match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy)))
+    names = [e.name for e in events if isinstance(e, Phase)]
+    assert names == ["init"] + ["restart", "candidate"] * 3 + ["select"]
+    scores = [e.payload["score"] for e in events if isinstance(e, Phase) and e.name == "candidate"]
+    kept = events[-1].payload["run"]
+    assert scores[kept] == min(scores)
+    res = match(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy))
+    assert res.init_info["kept_run"] == kept
+    assert [r["seed"] for r in res.init_info["restarts"]] == [3, 4, 5]
+    assert len(res.history) == 18 and [h["run"] for h in res.history[::6]] == [0, 1, 2]
+    # the kept run is the single run with its seed, and its maps are the result
+    single = match(X, Y, replace(base, seed=3 + kept), landmarks=lm, init="landmarks", spectra=(sx, sy))
+    np.testing.assert_array_equal(res.p2p_xy, single.p2p_xy)
+    np.testing.assert_array_equal(res.p2p_yx, single.p2p_yx)
+    np.testing.assert_allclose(res.C, single.C)
+    assert pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, res.p2p_xy, res.p2p_yx) == pytest.approx(min(scores))
+    with pytest.raises(ValueError, match="restarts"):
+        Options(restarts=0)

@@ -1,7 +1,7 @@
 """The studio's long work, as generators of plain-data events, and a process to run them in.
 
 The events are what the window shows: ``("phase", text)``, ``("iteration",
-i, n, distortion, p2p_xy, p2p_yx, elapsed, distortion_map)``,
+i, n, distortion, p2p_xy, p2p_yx, elapsed, distortion_map, error_map)``,
 ``("evaluation", summary)``, ``("result", SymmetryResult)``.  This module
 imports neither Qt nor VTK.
 
@@ -47,6 +47,7 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
     from icskm_core import match_iter
     from icskm_core.distortion import per_vertex_distortion
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
+    from icskm_core.geodesic import AnchorBound
     from icskm_core.icskm import IterationState, maps_from_C
 
     spectra = []
@@ -60,6 +61,17 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
         return per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k], p2p_yx, anchors,
                                      opts.kernel)
 
+    bound = []  # the truth is known (same vertex order): geodesic error of every vertex, each frame
+
+    def error_map(p2p_yx):
+        if not bound:
+            return None
+        # target vertex y is shown with the source's texture at p2p_yx[y]; its true match is source vertex y
+        return bound[0].between(p2p_yx, np.arange(len(p2p_yx))) / np.sqrt(source.area)
+
+    def maps_of(p2p_yx, k):
+        return distortion_map(p2p_yx, k), error_map(p2p_yx)
+
     n_frames, run = frame_count(opts), 0
     after_runs = opts.restarts * opts.iters + (opts.restarts > 1)  # frames before the polish
     for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
@@ -70,24 +82,27 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
                 p2p_xy, p2p_yx = ev.maps()
             last_distortion, last_k, last_map = ev.distortion, ev.k, p2p_xy
             yield ("iteration", run * opts.iters + ev.iteration, n_frames, ev.distortion, p2p_xy, p2p_yx,
-                   ev.elapsed, distortion_map(p2p_yx, ev.k))
+                   ev.elapsed, *maps_of(p2p_yx, ev.k))
         elif ev.name == "select":  # the kept run's maps come back as a frame of their own
             st, (p2p_xy, p2p_yx) = ev.payload["state"], ev.payload["maps"]
             last_distortion, last_k, last_map = st.distortion, st.k, p2p_xy
             yield ("phase", f"{ev.name}: {ev.detail}")
             yield ("iteration", after_runs, n_frames, st.distortion, p2p_xy, p2p_yx, time.perf_counter() - t_run,
-                   distortion_map(p2p_yx, st.k))
+                   *maps_of(p2p_yx, st.k))
         elif ev.name == "polish":
             r = ev.payload  # a RefineState: both maps refined on every vertex
             last_map = r.p2p_xy
             yield ("iteration", after_runs + r.iteration, n_frames, last_distortion, r.p2p_xy,
-                   r.p2p_yx, time.perf_counter() - t_run, distortion_map(r.p2p_yx, last_k))
+                   r.p2p_yx, time.perf_counter() - t_run, *maps_of(r.p2p_yx, last_k))
         else:
             if ev.name == "spectrum":
                 spectra.append(ev.payload)
             elif ev.name == "restart":
                 run = ev.payload
             yield ("phase", f"{ev.name}: {ev.detail}")
+            if ev.name == "init" and not want_distortion and not bound:
+                yield ("phase", "error map: geodesic distances from 256 anchors on the source")
+                bound.append(AnchorBound(source.V, source.F))
     if want_geodesic and last_map is not None:
         # the benchmark's figure for the map shown: geodesic error at 1024 evenly spread samples
         yield ("phase", "evaluating: geodesic error at 1024 samples")

@@ -61,6 +61,7 @@ class Frame:
     p2p_yx: np.ndarray
     elapsed: float
     distortion_map: np.ndarray | None = None  # per target vertex, when there is no ground truth
+    error_map: np.ndarray | None = None  # per target vertex: geodesic error (a lower bound), when the truth is known
 
 
 @dataclass
@@ -218,12 +219,13 @@ class Session:
             log.warning("autosave to %s failed: %s", self.autosave_path, exc)
 
     # ------------------------------------------------------------ runs
-    def set_result(self, p2p_xy, p2p_yx, iteration: int, distortion: float, elapsed: float = 0.0, distortion_map=None) -> None:
+    def set_result(self, p2p_xy, p2p_yx, iteration: int, distortion: float, elapsed: float = 0.0, distortion_map=None,
+                   error_map=None) -> None:
         p2p_xy, p2p_yx = np.asarray(p2p_xy), np.asarray(p2p_yx)
         self.p2p_xy, self.p2p_yx = p2p_xy, p2p_yx
         if iteration == 1:
             self.frames = []
-        self.frames.append(Frame(iteration, distortion, p2p_xy, p2p_yx, elapsed, distortion_map))
+        self.frames.append(Frame(iteration, distortion, p2p_xy, p2p_yx, elapsed, distortion_map, error_map))
         self._shown = len(self.frames) - 1
         self._emit("map", iteration)
 
@@ -248,13 +250,15 @@ class Session:
         return self.frames[min(self._shown, len(self.frames) - 1)].distortion_map
 
     def error_per_target_vertex(self) -> np.ndarray | None:
-        """``|x(y) - y*| / sqrt(area)`` on the source for each target vertex y, where
-        ``y*`` is its true match (same index): a Euclidean stand-in for the
-        geodesic error, exact for small errors.  None without ground truth."""
-        if not self.ground_truth_known() or self.p2p_yx is None:
+        """The shown iteration's error of each target vertex y: the geodesic
+        distance on the source from its image to its true match (vertex y, the
+        same index), divided by sqrt(area).  It is the largest of two lower
+        bounds (Euclidean, and through 256 anchors:
+        :class:`icskm_core.geodesic.AnchorBound`), computed by the worker.
+        None without ground truth."""
+        if not self.ground_truth_known() or not self.frames or self._shown < 0:
             return None
-        V = self.source.V
-        return np.linalg.norm(V[self.p2p_yx] - V, axis=1) / np.sqrt(self.source.area)
+        return self.frames[min(self._shown, len(self.frames) - 1)].error_map
 
     def set_symmetry(self, result) -> None:
         self.symmetry = result

@@ -512,7 +512,7 @@ class StudioWindow(QtWidgets.QMainWindow):
     def _error_title(self, side):
         if side == "source":
             return "d(x, mirror x) / sqrt(area)"
-        return "error / sqrt(area) (Euclidean)" if self.session.ground_truth_known() else "kernel distortion (no ground truth)"
+        return "geodesic error / sqrt(area)" if self.session.ground_truth_known() else "kernel distortion (no ground truth)"
 
     def set_colour_mode(self, mode: str):
         if mode not in ("texture", "error", "symmetry"):
@@ -734,8 +734,8 @@ class StudioWindow(QtWidgets.QMainWindow):
             self.evaluation = item[1]
             self.status.setText(self._run_status + "\n" + self._evaluation_line())
             return
-        _, it, n, dist, p2p_xy, p2p_yx, elapsed, dmap = item
-        self.session.set_result(p2p_xy, p2p_yx, it, dist, elapsed, dmap)
+        _, it, n, dist, p2p_xy, p2p_yx, elapsed, dmap, emap = item
+        self.session.set_result(p2p_xy, p2p_yx, it, dist, elapsed, dmap, emap)
         self.progress.setValue(it)
         eta = elapsed / it * (n - it)
         self._run_status = f"{frame_label(self.session.options, it)}  distortion {dist:.3e}  elapsed {elapsed:.1f}s  ETA {eta:.1f}s"

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["DistanceSolver", "farthest_point_sampling"]
+__all__ = ["DistanceSolver", "AnchorBound", "farthest_point_sampling"]
 
 
 class DistanceSolver:
@@ -99,6 +99,50 @@ class DistanceSolver:
             d = self._heat.compute_distance(int(s))
             out[sel] = d[targets[sel]]
         out[sources == targets] = 0.0
+        return out
+
+
+class AnchorBound:
+    """Geodesic distance between many vertex pairs at once, from below.
+
+    Distances from ``n_anchors`` evenly spread anchors are computed once (one
+    heat solve each).  For a pair (a, b) both the Euclidean distance and
+    ``max_l |D_l(a) - D_l(b)|`` (the triangle inequality through anchor l)
+    are lower bounds of the geodesic distance; their maximum is returned.
+    The first is tight for nearby points on a smooth surface, the second when
+    some anchor lies behind one point as seen from the other (far points,
+    and parts that touch in space but are far apart on the surface, where
+    the Euclidean distance alone says "near").  One query of n pairs costs
+    O(n * n_anchors), no solve: fast enough for every iteration of a run.
+    How close it comes to the heat-method distance is measured in
+    ``benchmarks/error_map_bound.py``.
+
+    Parameters
+    ----------
+    V : (n, 3) float64 ndarray
+    F : (m, 3) int64 ndarray
+    n_anchors : int
+    """
+
+    def __init__(self, V: np.ndarray, F: np.ndarray, n_anchors: int = 256):
+        self.V = np.asarray(V, float)
+        solver = DistanceSolver(self.V, F)
+        n_anchors = min(n_anchors, len(self.V))
+        # anchors by Euclidean farthest-point sampling (a geodesic one would cost n_anchors more solves)
+        self.anchors = farthest_point_sampling(self.V, n_anchors)
+        self.D = np.empty((len(self.V), n_anchors), np.float32)  # (n, L): row-wise for the pair lookups
+        for j, a in enumerate(self.anchors):
+            self.D[:, j] = solver.from_vertex(int(a))
+
+    def between(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Lower bound of ``d(a[i], b[i])`` for each i, (p,) float64."""
+        a, b = np.asarray(a, np.int64), np.asarray(b, np.int64)
+        out = np.linalg.norm(self.V[a] - self.V[b], axis=1)
+        step = max(1, (1 << 22) // max(1, self.D.shape[1]))  # bounded temporaries: 4M floats at a time
+        for i in range(0, len(a), step):
+            sl = slice(i, i + step)
+            bound = np.abs(self.D[a[sl]] - self.D[b[sl]]).max(axis=1)
+            np.maximum(out[sl], bound, out=out[sl])
         return out
 
 

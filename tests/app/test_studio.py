@@ -123,6 +123,18 @@ def test_replay_slider_and_error_map(window, qtbot):
     err = window._err_mesh["target"].point_data["error"]
     np.testing.assert_allclose(err, window.session.error_per_target_vertex())
     assert window._err_actor["target"].GetVisibility() and not window._actor["target"].GetVisibility()
+    # the map is a geodesic error: at least the Euclidean one, close to the heat-method distance
+    from icskm_core.geodesic import DistanceSolver
+
+    X = window.session.source
+    p = window.session.p2p_yx
+    euclid = np.linalg.norm(X.V[p] - X.V, axis=1) / np.sqrt(X.area)
+    assert np.all(err >= euclid - 1e-9) and err.max() > 0
+    some = np.random.default_rng(0).choice(len(p), 60, replace=False)
+    heat = DistanceSolver(X.V, X.F).between(p[some], some) / np.sqrt(X.area)
+    assert np.median(np.abs(err[some] - heat)) < 0.01
+    window.slider.setValue(5)
+    assert not np.array_equal(window._err_mesh["target"].point_data["error"], window.session.frames[0].error_map)
 
 
 def test_pick_by_simulated_right_click(window, qtbot):

@@ -77,6 +77,8 @@ def _add_algorithm_args(p):
     g.add_argument("--orientation-filter", action="store_true", default=None, help="drop sample pairs whose triangles flip")
     g.add_argument("--sampling", choices=SAMPLING,
                    help="draw each iteration's samples uniformly over vertices (paper) or by vertex area")
+    g.add_argument("--bidirectional", action="store_true", default=None,
+                   help="half of each sample drawn on the target (constraints cover both shapes)")
     g.add_argument("--restarts", type=_positive_int,
                    help="runs of the iterations with seeds seed, seed+1, ...; the smoothest map is kept (default 1)")
     g.add_argument("--polish", type=_nonneg_int, help="iterations of bijective refinement of the final maps (0: none)")
@@ -91,8 +93,8 @@ def _options_from_args(a):
 
     o = PRESETS[a.preset]
     changes = {}
-    for name in ("k", "iters", "samples", "beta", "kernel", "method", "seed", "orientation_filter", "sampling", "restarts",
-                 "polish"):
+    for name in ("k", "iters", "samples", "beta", "kernel", "method", "seed", "orientation_filter", "sampling", "bidirectional",
+                 "restarts", "polish"):
         v = getattr(a, name, None)
         if v is not None:
             changes[name] = v
@@ -235,7 +237,7 @@ def _cmd_bench(a) -> int:
     if a.method not in B.METHODS:
         raise InputError(f"--method must be one of {', '.join(B.METHODS)}")
     overrides = {}
-    for name in ("k", "iters", "samples", "beta", "sampling", "restarts"):
+    for name in ("k", "iters", "samples", "beta", "sampling", "restarts", "bidirectional"):
         v = getattr(a, name)
         if v is not None:
             overrides[name] = v
@@ -405,6 +407,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--samples", type=_positive_int)
     b.add_argument("--beta", type=_nonneg_float)
     b.add_argument("--sampling", choices=SAMPLING, help="how each iteration draws its samples (default: the preset's)")
+    b.add_argument("--bidirectional", action="store_true", default=None,
+                   help="half of each sample drawn on the target (default: the preset's)")
     b.add_argument("--restarts", type=_positive_int, help="runs of the iterations per pair, the smoothest kept "
                                                          "(default: the preset's)")
     b.add_argument("--seed", type=int, default=0)

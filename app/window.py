@@ -194,9 +194,10 @@ class StudioWindow(QtWidgets.QMainWindow):
         run = QtWidgets.QWidget()
         form = QtWidgets.QFormLayout(run)
         self.preset = QtWidgets.QComboBox()
-        self.preset.addItems(["paper", "default", "accurate"])
+        self.preset.addItems(["paper", "default", "accurate", "thorough"])
         self.preset.setToolTip("paper: Algorithm 1 as published; default: the measured best recipe (coarse-to-fine k, beta 1, "
-                               "area-weighted samples); accurate: default plus the bijective refinement of the final maps")
+                               "area-weighted samples); accurate: default plus the bijective refinement of the final maps; "
+                               "thorough: accurate with 3 restarts, the smoothest map kept")
         self.preset.currentTextChanged.connect(lambda name: self._sync_params_from(PRESETS[name]))
         form.addRow("preset", self.preset)
         self.p_k = QtWidgets.QSpinBox(minimum=2, maximum=500)

@@ -65,7 +65,8 @@ def _add_algorithm_args(p):
     g = p.add_argument_group("algorithm (defaults: the chosen --preset)")
     g.add_argument("--preset", choices=sorted(PRESETS), default="default",
                    help="'paper': Algorithm 1 with the paper's settings; 'default': the measured best recipe; "
-                        "'accurate': default plus the bijective refinement (slower; see BENCHMARKS.md)")
+                        "'accurate': default plus the bijective refinement (slower; see BENCHMARKS.md); "
+                        "'thorough': accurate with 3 restarts, the smoothest map kept")
     g.add_argument("--k", type=_positive_int, help="eigenfunctions (paper: 200)")
     g.add_argument("--iters", type=_positive_int, help="iterations (paper: 45)")
     g.add_argument("--samples", type=_positive_int, help="sample points per iteration (paper: 2000)")
@@ -395,13 +396,15 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("-q", "--quiet", action="store_true")
     y.set_defaults(func=_cmd_symmetry)
 
+    from .presets import PRESETS
+
     b = sub.add_parser("bench", help="the Princeton protocol over a dataset folder")
     b.add_argument("data_dir", metavar="DATA_DIR", help="folder with meshes/, landmarks/, pairs.txt")
     b.add_argument("-o", "--output", required=True, metavar="OUT_DIR", help="results folder (re-runs skip pairs done)")
     b.add_argument("--pairs", metavar="FILE", help="pairs file (default DATA_DIR/pairs.txt)")
     b.add_argument("--init", default="auto", help="auto, landmarks:K (K random ground-truth pairs) or pid-half (default auto)")
     b.add_argument("--method", default="icskm", help="icskm, icp or pyfm-zoomout (default icskm)")
-    b.add_argument("--preset", default="default", choices=["default", "accurate", "paper"], help="parameter preset for icskm/icp (default 'default')")
+    b.add_argument("--preset", default="default", choices=sorted(PRESETS), help="parameter preset for icskm/icp (default 'default')")
     b.add_argument("--k", type=_positive_int)
     b.add_argument("--iters", type=_positive_int)
     b.add_argument("--samples", type=_positive_int)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -228,16 +228,60 @@ def _select(results: list[dict], slack: float, confident: float) -> dict:
 
 @dataclass(frozen=True)
 class Start:
-    """Where the iterations start: a functional map ``C`` (k0, k0) or a dense map ``p2p`` (n_x,)."""
+    """Where the iterations start: a functional map ``C`` (k0, k0) or a dense map ``p2p`` (n_x,).
+
+    ``alternatives`` are the runner-up starts of an automatic initialisation
+    (distinct maps that also preserve orientation and fit nearly as well),
+    best first: restarts begin from them (see
+    :func:`~icskm_core.pipeline.match_iter`).
+    """
 
     C: np.ndarray | None = None
     p2p: np.ndarray | None = None
+    alternatives: tuple = ()
+
+    def runs(self, n: int) -> list["Start"]:
+        """The starts of ``n`` runs: this one, then its alternatives, then this one again."""
+        firsts = [replace(self, alternatives=())] + list(self.alternatives)
+        return [firsts[r] if r < len(firsts) else firsts[0] for r in range(n)]
 
     def dense(self, spec_x, spec_y) -> np.ndarray:
         """The start as a dense map X -> Y."""
         from .icskm import map_from_C
 
         return self.p2p if self.p2p is not None else map_from_C(self.C, spec_x.evecs, spec_y.evecs, method="ivf")
+
+
+def _alternatives(results: list[dict], best: dict, mesh_y, spec_x, spec_y, T: np.ndarray, rows: np.ndarray,
+                  slack: float, confident: float, *, distinct: float = 0.1, most: int = 3) -> tuple:
+    """Runner-up starts: orientation-preserving candidates within ``slack`` x the
+    chosen one's distortion whose maps differ from it and from each other
+    (median distance of the images of ``rows`` above ``distinct`` x sqrt(area)).
+
+    A short probe ranks a map turned front to back (SCAPE's humans: a map that
+    keeps orientation but swaps belly and back) close to, or above, the true
+    one; the full iterations and the pullback residual tell them apart.
+    """
+    from .icskm import map_from_C
+
+    Phi_y = spec_y.evecs[T]
+    scale = distinct * np.sqrt(mesh_y.area)
+
+    def images(r):
+        return mesh_y.V[T[map_from_C(r["C"], spec_x.evecs, Phi_y, rows=rows)]]
+
+    kept = [images(best)]
+    out = []
+    pool = [r for r in results if r is not best and r["orientation"] >= confident
+            and r["distortion"] <= slack * best["distortion"] + 1e-12]
+    for r in sorted(pool, key=lambda r: r["distortion"]):
+        if len(out) >= most:
+            break
+        im = images(r)
+        if all(np.median(np.linalg.norm(im - other, axis=1)) > scale for other in kept):
+            kept.append(im)
+            out.append(Start(C=np.array(r["C"])))
+    return tuple(out)
 
 
 def automatic(mesh_x, mesh_y, spec_x, spec_y, **kwargs) -> tuple[np.ndarray, dict]:
@@ -342,7 +386,8 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
         log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
                  best["orientation"], len(results) - n0, pairs)
         best = _select(results, distortion_slack, confident)
-    start = Start(C=np.array(best["C"]))
+    start = Start(C=np.array(best["C"]), alternatives=_alternatives(results, best, mesh_y, spec_x, spec_y, T_probe,
+                                                                    probe.rows, distortion_slack, confident))
     flipped = False
     lowest = min(results, key=lambda r: r["distortion"])
     if lowest is not best and lowest["orientation"] <= -confident and lowest["distortion"] < best["distortion"] / distortion_slack:
@@ -358,7 +403,7 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
                 start, best, flipped = Start(p2p=p2p_mirror), lowest, True
                 log.info("automatic init: the best fit was a mirror image (orientation %.2f); turned by the target's "
                          "symmetry (orientation now %.2f)", lowest["orientation"], score)
-    info = {"screened": len(screened), "mirrored_by_target_symmetry": flipped,
+    info = {"screened": len(screened), "mirrored_by_target_symmetry": flipped, "alternatives": len(start.alternatives),
             "candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"],
                             "distortion": r["distortion"]} for r in results],
             "chosen": best["signs"].tolist()}

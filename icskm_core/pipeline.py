@@ -149,20 +149,22 @@ def match_iter(
     else:
         start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed)
         info.update(auto, kind="auto")
-        if start.C is not None:
-            options = options.starting_at(len(start.C))  # none of the signs the init fixed is dropped
-    if start.p2p is None and options.bidirectional:
-        start = _init.Start(p2p=start.dense(sx, sy))  # its first target samples pair through a dense map
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
+    # restarts begin from the automatic init's runner-up starts, if any, then from the chosen one again
     n_runs = options.restarts
     best = None  # (score, run, last state, maps)
-    for run in range(n_runs):
+    for run, run_start in enumerate(start.runs(n_runs)):
         run_options = replace(options, seed=options.seed + run)
+        if run_start.C is not None:
+            run_options = run_options.starting_at(len(run_start.C))  # none of the signs the init fixed is dropped
+        if run_start.p2p is None and options.bidirectional:
+            run_start = _init.Start(p2p=run_start.dense(sx, sy))  # its first target samples pair through a dense map
         if n_runs > 1:
-            yield Phase("restart", f"{run + 1}/{n_runs} (seed {run_options.seed})", 0.0, run)
+            alt = ", the automatic init's runner-up" if 1 <= run <= len(start.alternatives) else ""
+            yield Phase("restart", f"{run + 1}/{n_runs} (seed {run_options.seed}{alt})", 0.0, run)
         last = None
-        for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, start.p2p, run_options, C_init=start.C,
+        for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, run_start.p2p, run_options, C_init=run_start.C,
                             landmarks=lm, F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals, mass_x=sx.mass):
             yield last
         if n_runs > 1:

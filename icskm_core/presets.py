@@ -17,6 +17,13 @@
     ``default`` followed by 3 iterations of the bijective refinement
     (:mod:`icskm_core.refine`) on every vertex: more accurate at the finest
     thresholds, slower on large meshes (see BENCHMARKS.md).
+``thorough``
+    ``accurate`` with 3 runs of the iterations (``restarts``): from the
+    automatic init's runner-up starts when it has any (a human turned front
+    to back fits the kernels about as well as the true map), else with other
+    seeds (the random samples decide whether a run folds a tail onto a leg).
+    The run with the lowest pullback residual is kept.  About 1.5x the
+    time of ``accurate``.
 """
 
 from __future__ import annotations
@@ -29,4 +36,5 @@ PRESETS: dict[str, Options] = {
     "paper": Options(),
     "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area"),
     "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3),
+    "thorough": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, restarts=3),
 }

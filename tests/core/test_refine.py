@@ -122,3 +122,14 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
     assert pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, res.p2p_xy, res.p2p_yx) == pytest.approx(min(scores))
     with pytest.raises(ValueError, match="restarts"):
         Options(restarts=0)
+
+
+def test_runs_start_from_the_alternatives_then_the_chosen_start_again():
+    from icskm_core.init import Start
+
+    a, b, c = (Start(C=np.eye(3) * v) for v in (1.0, 2.0, 3.0))
+    s = Start(C=a.C, alternatives=(b, c))
+    runs = s.runs(5)
+    assert [r.C[0, 0] for r in runs] == [1.0, 2.0, 3.0, 1.0, 1.0]
+    assert all(r.alternatives == () for r in runs)
+    assert [r.C[0, 0] for r in Start(C=a.C).runs(2)] == [1.0, 1.0]

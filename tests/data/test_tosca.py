@@ -46,3 +46,17 @@ def test_automatic_init_finds_the_gorilla_left_right_function(data):
     assert len(info["chosen"]) > 7
     s = _score(X, Y, start.dense(sx, sy))
     assert s["within_0.1"] >= 90, s
+
+
+def test_thorough_restarts_turn_a_scape_human_the_right_way_round(data):
+    """On mesh011 -> mesh021 the automatic init's best fit keeps orientation but turns the body
+    front to back (accurate: 0.3 % within 0.05); the true map is its runner-up start, and after
+    the full iterations it has the lower pullback residual (measured 58.9 / 94.4 / 100)."""
+    X = read_mesh(data / "scape/meshes/mesh011.off")
+    Y = read_mesh(data / "scape/meshes/mesh021.off")
+    res = match(X, Y, PRESETS["thorough"], init="auto")
+    assert res.init_info["alternatives"] >= 1 and res.init_info["kept_run"] >= 1
+    scores = [r["pullback_residual"] for r in res.init_info["restarts"]]
+    assert scores[res.init_info["kept_run"]] == min(scores)
+    s = _score(X, Y, res.p2p_xy)
+    assert s["within_0.05"] >= 85, s

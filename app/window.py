@@ -72,35 +72,39 @@ def _display_poly(mesh) -> pv.PolyData:
 
 
 class EnergyPlot(QtWidgets.QWidget):
-    """Distortion per iteration (matplotlib canvas, redrawn lazily)."""
+    """Distortion per iteration, log scale (pyqtgraph).
+
+    pyqtgraph draws with Qt's own painter: one update of the curve costs
+    about a millisecond, where a matplotlib canvas with a log axis took about
+    30 ms a redraw on the GUI thread (measured with the studio on david).
+    """
 
     def __init__(self, parent=None):
         super().__init__(parent)
-        from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
-        from matplotlib.figure import Figure
+        import pyqtgraph as pg
 
-        self.figure = Figure(figsize=(3, 1.8), dpi=80)
-        self.canvas = FigureCanvasQTAgg(self.figure)
-        self.ax = self.figure.add_subplot()
-        self.ax.set_xlabel("iteration", fontsize=8)
-        self.ax.set_ylabel("distortion", fontsize=8)
-        self.ax.tick_params(labelsize=7)
-        (self.line,) = self.ax.plot([], [], "-o", ms=2)
-        self.ax.set_yscale("log")  # set once: the first log-scale draw costs ~100 ms, paid here and not mid-run
-        self.ax.set_ylim(1e-4, 1.0)
-        self.figure.tight_layout()
+        self.widget = pg.PlotWidget(background="w")
+        self.widget.setMinimumHeight(140)
+        self.widget.setLogMode(x=False, y=True)
+        self.widget.setLabel("bottom", "iteration")
+        self.widget.setLabel("left", "distortion")
+        self.widget.setMouseEnabled(x=False, y=False)
+        self.widget.hideButtons()
+        self.line = self.widget.plot([], [], pen=pg.mkPen("#1f77b4", width=1.5), symbol="o", symbolSize=3,
+                                     symbolBrush="#1f77b4", symbolPen=None)
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(0, 0, 0, 0)
-        lay.addWidget(self.canvas)
+        lay.addWidget(self.widget)
 
     def set_data(self, history):
-        x = [h[0] for h in history]
-        y = [max(h[1], 1e-16) for h in history]
-        self.line.set_data(x, y)
-        if x:
-            self.ax.set_xlim(0, max(x) + 1)
-            self.ax.set_ylim(min(y) / 1.5, max(y) * 1.5)
-        self.canvas.draw_idle()
+        x = np.array([h[0] for h in history], float)
+        y = np.array([max(h[1], 1e-16) for h in history], float)
+        self.line.setData(x, y)
+
+    def data(self) -> tuple[np.ndarray, np.ndarray]:
+        """The curve shown: (iterations, distortions)."""
+        x, y = self.line.getOriginalDataset()  # getData() is in log10 under the log axis
+        return (np.array([]), np.array([])) if x is None else (np.asarray(x), np.asarray(y))
 
 
 class StudioWindow(QtWidgets.QMainWindow):
@@ -115,6 +119,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.frames_dir: Path | None = None
         self.updates = 0
         self.update_seconds: list[float] = []
+        self.update_started: list[float] = []  # perf_counter at the start of each update (for the latency benchmark)
         self.last_error = None
         self._worker = None
         self._engine = None  # the process the worker relays (app.engine)
@@ -557,6 +562,7 @@ class StudioWindow(QtWidgets.QMainWindow):
             self._mesh["target"].Modified()
         self.view_target.render()
         self.updates += 1
+        self.update_started.append(t0)
         self.update_seconds.append(time.perf_counter() - t0)
 
     # ------------------------------------------------------------- replay

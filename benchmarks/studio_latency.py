@@ -38,11 +38,12 @@ def main() -> None:
     w = StudioWindow(s)
     w.quiet_dialogs = True
     w.show()
-    gaps, last = [], [time.perf_counter()]
+    gaps, ends, last = [], [], [time.perf_counter()]
 
     def tick():
         now = time.perf_counter()
         gaps.append(now - last[0])
+        ends.append(now)
         last[0] = now
 
     timer = QtCore.QTimer()
@@ -56,13 +57,24 @@ def main() -> None:
     timer.stop()
     worst = max(gaps) if gaps else float("nan")
     upd = w.update_seconds
+    # what the GUI thread was doing during its longest stalls: an update overlapping the stall, or something else
+    stalls = []
+    for i in sorted(range(len(gaps)), key=lambda i: -gaps[i])[:5]:
+        start, end = ends[i] - gaps[i], ends[i]
+        inside = [k for k, t in enumerate(w.update_started) if start - 0.001 <= t <= end]
+        stalls.append({"ms": 1000 * (gaps[i] - 0.010), "at_s": start - t0,
+                       "updates_inside": [{"update": k + 1, "ms": 1000 * upd[k]} for k in inside]})
     res = {"machine": machine(), "iterations": iters, "wall_s": wall, "max_gui_block_ms": 1000 * (worst - 0.010),
            "p99_gui_block_ms": 1000 * (sorted(gaps)[int(0.99 * (len(gaps) - 1))] - 0.010) if gaps else None,
            "updates": len(upd), "max_update_ms": 1000 * max(upd) if upd else None,
-           "median_update_ms": 1000 * sorted(upd)[len(upd) // 2] if upd else None, "last_error": w.last_error}
+           "median_update_ms": 1000 * sorted(upd)[len(upd) // 2] if upd else None, "last_error": w.last_error,
+           "longest_stalls": stalls}
     print(f"studio david0 -> david12, {iters} iterations, {wall:.0f} s: GUI thread blocked at most "
           f"{res['max_gui_block_ms']:.0f} ms (99th percentile {res['p99_gui_block_ms']:.0f} ms); "
           f"{len(upd)} updates, each rendered in at most {res['max_update_ms']:.0f} ms (median {res['median_update_ms']:.0f} ms)")
+    for st in stalls:
+        what = ", ".join(f"update {u['update']} ({u['ms']:.0f} ms)" for u in st["updates_inside"]) or "no update"
+        print(f"  stall of {st['ms']:.0f} ms at {st['at_s']:.1f} s: {what}")
     write_json(out / "studio_latency.json", res)
 
 

@@ -56,6 +56,9 @@ def test_run_on_demo_pair_updates_every_iteration(window, qtbot):
 
     np.testing.assert_array_equal(rgb, position_colours(window.session.source.V)[window.session.p2p_yx])
     assert max(window.update_seconds) < 0.5
+    x, y = window.energy.data()  # the energy plot holds one point per iteration
+    np.testing.assert_array_equal(x, [f.iteration for f in window.session.frames])
+    np.testing.assert_allclose(y, [max(f.distortion, 1e-16) for f in window.session.frames])
     # the truth is known: the run ends with the protocol's geodesic figures for the final map
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
 

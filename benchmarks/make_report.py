@@ -22,7 +22,9 @@ from _common import ROOT, data_dir, machine  # noqa: E402
 RUNS = [
     ("tosca_auto", "ICSKM, `default` preset (automatic init)"),
     ("tosca_accurate", "ICSKM, `accurate` preset (automatic init)"),
+    ("tosca_thorough", "ICSKM, `thorough` preset (automatic init)"),
     ("tosca_lm5_accurate", "ICSKM, `accurate` preset (5 ground-truth landmarks)"),
+    ("tosca_pyfm", "pyFM ZoomOut (the same 5 landmarks)"),
     ("tosca_icp", "ICP baseline, `default` preset (automatic init)"),
     ("tosca_auto_subset", "ICSKM `default` (automatic init), 7-pair subset"),
     ("tosca_icp_subset", "ICP baseline (automatic init), 7-pair subset"),
@@ -32,7 +34,10 @@ RUNS = [
     ("scape_auto", "ICSKM `default` on SCAPE (automatic init)"),
     ("scape_accurate", "ICSKM `accurate` on SCAPE (automatic init)"),
     ("scape_accurate_sym", "ICSKM `accurate` on SCAPE, symmetry allowed"),
+    ("scape_thorough", "ICSKM `thorough` on SCAPE (automatic init)"),
+    ("scape_thorough_sym", "ICSKM `thorough` on SCAPE, symmetry allowed"),
 ]
+BEST = ("tosca_thorough", "tosca_accurate", "tosca_auto")  # the best run present, for the figures and the shortfall
 CROSS = [("tosca_cross", "ICSKM `default`"), ("tosca_cross_accurate", "ICSKM `accurate`"),
          ("tosca_cross_pyfm", "pyFM ZoomOut")]
 PAPER = {"ICSKM (paper, Table II)": (82.5, 95.9, 99.5, 99.9), "Functional maps + Blended (paper)": (69.5, 88.7, 96.4, 98.5),
@@ -83,10 +88,12 @@ def main() -> None:
     for name, v in PAPER.items():
         L.append(f"| {name} | " + " | ".join(f"{x:.1f}" for x in v) + " | | as printed |")
     L += ["", "`accurate` is `default` followed by three iterations of the bijective refinement of `icskm_core.refine` "
-          "(every vertex, both directions). The 7-pair subset is the first pair of each class in `pairs.txt` "
+          "(every vertex, both directions). `thorough` is `accurate` with three runs of the iterations (restarts: from the "
+          "automatic init's runner-up starts when it has any, else with other seeds), keeping the run with the lowest "
+          "pullback residual (`refine.pullback_residual`). The 7-pair subset is the first pair of each class in `pairs.txt` "
           "(`benchmarks/pairs_tosca_subset.txt`). Seconds per pair are one process's time (the 45-pair runs used "
           "`--jobs 2`); pyFM computes its own eigen-decomposition (no cache), and three of its pairs ran beside other jobs."]
-    for key in ("tosca_auto", "tosca_accurate"):
+    for key in ("tosca_auto", "tosca_accurate", "tosca_thorough"):
         log = bench / f"{key}.log"
         if log.exists():
             preset = key.split('_')[1].replace('auto', 'default')
@@ -112,7 +119,7 @@ def main() -> None:
         png = bench / key / "curve.png"
         if png.exists():
             shutil.copy(png, docs / f"curve_{key}.png")
-    main_key = "tosca_accurate" if "tosca_accurate" in summaries else "tosca_auto"
+    main_key = next((k for k in BEST if k in summaries), "tosca_auto")
     if (docs / f"curve_{main_key}.png").exists():
         L += [f"![TOSCA cumulative curves](docs/curve_{main_key}.png)", ""]
     more = [f"[{name}](docs/curve_{key}.png)" for key, name in RUNS if key != main_key and (docs / f"curve_{key}.png").exists()]
@@ -128,20 +135,22 @@ def main() -> None:
         ix = [head.index(c) for c in ("within_0.025", "within_0.05", "within_0.1")]
         return {(r[0], r[1]): [float(r[i]) for i in ix] for r in rows[1:]}
 
-    d_pp, a_pp = per_pair("tosca_auto"), per_pair("tosca_accurate")
+    d_pp, a_pp, t_pp = per_pair("tosca_auto"), per_pair("tosca_accurate"), per_pair("tosca_thorough")
     if d_pp:
-        ref = a_pp or d_pp
+        ref = t_pp or a_pp or d_pp
         worst = sorted(ref, key=lambda k: ref[k][1])[:8]
         L += ["Weakest pairs (automatic init), % within 0.025 / 0.05 / 0.1:", "",
-              "| pair | `default` | `accurate` |", "|---|---|---|"]
+              "| pair | `default` | `accurate` | `thorough` |", "|---|---|---|---|"]
         fmt = lambda v: " / ".join(f"{x:.1f}" for x in v) if v else "n/a"  # noqa: E731
-        L += [f"| {a} -> {b} | {fmt(d_pp.get((a, b)))} | {fmt(a_pp.get((a, b)))} |" for a, b in worst]
-        best = summaries.get("tosca_accurate") or summaries["tosca_auto"]
+        L += [f"| {a} -> {b} | {fmt(d_pp.get((a, b)))} | {fmt(a_pp.get((a, b)))} | {fmt(t_pp.get((a, b)))} |"
+              for a, b in worst]
+        best_key = next(k for k in BEST if k in summaries)
+        best = summaries[best_key]
         paper = PAPER["ICSKM (paper, Table II)"]
         got = [best["pooled"][f"within_{t:g}"] for t in T]
         failed = [k for k in ref if ref[k][1] < 20]
         L += ["", "### Where this falls short of the paper, and why", "",
-              f"The best run here (`{'accurate' if 'tosca_accurate' in summaries else 'default'}`) is short of the paper's "
+              f"The best run here (`{best_key.split('_')[1].replace('auto', 'default')}`) is short of the paper's "
               "Table II by " + " / ".join(f"{p - g:.1f}" for p, g in zip(paper, got)) + " points at 0.025 / 0.05 / 0.1 / 0.15 "
               "(a negative figure: ahead of it).", ""]
         if failed:
@@ -181,6 +190,34 @@ def main() -> None:
                      f"{', '.join(f'{t:g}' for t in theirs)}**. ")
                   + "Both start from a functional map fitted to landmark descriptors (ours: geodesic-distance "
                      "functions of the landmarks, `init.landmark_fmap`; pyFM: WKS and landmark descriptors).", ""]
+
+    full_lm, full_pf = summaries.get("tosca_lm5_accurate"), summaries.get("tosca_pyfm")
+    if full_lm and full_pf:
+        # the 45-pair comparison from the same 5 landmarks, pooled and per class
+        a_, b_ = full_lm["pooled"], full_pf["pooled"]
+        fig = lambda s_: " / ".join(f"{s_[f'within_{t:g}']:.1f}" for t in T)  # noqa: E731
+        theirs = [f"{t:g}" for t in T if b_[f"within_{t:g}"] > a_[f"within_{t:g}"]]
+        L += [f"From the same 5 ground-truth landmarks on all {full_pf['pairs']} pairs, ICSKM `accurate` scores {fig(a_)} and "
+              f"pyFM ZoomOut {fig(b_)} within 0.025 / 0.05 / 0.1 / 0.15: "
+              + ("ICSKM is ahead at every threshold." if not theirs else f"**pyFM is ahead at {', '.join(theirs)}**.")]
+        by_class = {}
+        for n in sorted(p_.name for p_ in (bench / "tosca_pyfm" / "pairs").glob("*.json")):
+            f_lm = bench / "tosca_lm5_accurate" / "pairs" / n
+            if not f_lm.exists():
+                continue
+            c = "".join(ch for ch in n.split("_to_")[0] if not ch.isdigit())
+            for k, f_ in (("icskm", f_lm), ("pyfm", bench / "tosca_pyfm" / "pairs" / n)):
+                by_class.setdefault(c, {}).setdefault(k, []).append(np.asarray(json.loads(f_.read_text())["errors"]))
+        if by_class:
+            L += ["", "Per class, % within 0.025 / 0.05 / 0.1 (ICSKM `accurate` | pyFM ZoomOut):", "",
+                  "| class | pairs | ICSKM | pyFM |", "|---|---|---|---|"]
+            for c, d_ in sorted(by_class.items()):
+                e_i, e_p = np.concatenate(d_["icskm"]), np.concatenate(d_["pyfm"])
+                f3 = lambda e: " / ".join(f"{100 * np.mean(e <= t):.1f}" for t in T[:3])  # noqa: E731
+                L.append(f"| {c} | {len(d_['icskm'])} | {f3(e_i)} | {f3(e_p)} |")
+        secs = full_pf["seconds_per_phase"].get("match", 0.0) / max(1, full_pf["pairs"])
+        L += ["", f"pyFM's match took {secs:.0f} s per pair on average (one BLAS thread, `OPENBLAS_NUM_THREADS=1`, two "
+              "pairs at a time beside other jobs: not a speed figure).", ""]
 
     partial = bench / "tosca_pyfm" / "pairs"
     if partial.is_dir() and not (bench / "tosca_pyfm" / "summary.json").exists() and (bench / "tosca_lm5_accurate" / "pairs").is_dir():
@@ -299,7 +336,32 @@ def main() -> None:
                  f"block {'met' if t['max_gui_block_ms'] < 100 else '**not met**'}, update "
                  f"{'met' if t['max_update_ms'] < 50 else '**not met**'}.")
               + " The views are drawn by Mesa's software rasteriser (llvmpipe) under Xvfb (no GPU on this machine), "
-              "with multisampling off (the studio turns it off on a software renderer).", ""]
+              "with multisampling off (the studio turns it off on a software renderer)."]
+        stalls = t.get("longest_stalls") or []
+        if stalls:
+            L.append("The longest stalls of the GUI thread, and the per-iteration updates inside them: " + "; ".join(
+                f"{st['ms']:.0f} ms at {st['at_s']:.0f} s ("
+                + (", ".join(f"update {u['update']}, {u['ms']:.0f} ms" for u in st["updates_inside"]) or "no update") + ")"
+                for st in stalls) + ". What a stall holds beyond its update is Qt composing the window's two OpenGL "
+                "views (also in software).")
+        L.append("")
+
+    p = bench / "error_map_bound.json"
+    if p.exists():
+        t = json.loads(p.read_text())
+        L += ["## The studio's error colour map against the benchmark's geodesic error", "",
+              "The studio colours every target vertex by its geodesic error each iteration, with "
+              "`geodesic.AnchorBound` (the larger of two lower bounds: Euclidean, and the triangle inequality through "
+              "256 anchor distance fields). `benchmarks/error_map_bound.py` scores the `default` map of a few pairs both "
+              "ways at the protocol's 1024 samples (% within 0.025 / 0.05 / 0.1 / 0.15):", "",
+              "| pair | vertices | heat method (benchmark) | anchor bound (studio) | Euclidean alone | heat - bound, median / 95th pct | set-up | every vertex |",
+              "|---|---|---|---|---|---|---|---|"]
+        f4 = lambda s_: " / ".join(f"{s_[f'within_{x:g}']:.1f}" for x in T)  # noqa: E731
+        for r in t["rows"]:
+            L.append(f"| {r['pair']} | {r['n_vertices']} | {f4(r['heat'])} | {f4(r['bound'])} | {f4(r['euclidean'])} | "
+                     f"{r['median_gap']:.4f} / {r['p95_gap']:.4f} | {r['setup_s']:.1f} s | {1000 * r['query_all_s']:.0f} ms |")
+        L += ["", "A negative gap: the heat method itself reads short at small distances (it is below the Euclidean "
+              "distance there), so the bound lies above it.", ""]
 
     p = bench / "nn_recall.txt"
     if p.exists():

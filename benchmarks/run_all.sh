@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every measurement behind BENCHMARKS.md (about 1 h 30 min on 2 cores with a warm
+# Every measurement behind BENCHMARKS.md (about 3 h on 2 cores with a warm
 # spectrum cache). The timing scripts (speed_david, timing_table, symmetry_tosca,
 # studio_latency, large_mesh) must run alone on the machine.
 # Usage: benchmarks/run_all.sh [OUT_DIR]   (needs ../shared/data or $ICSKM_DATA)
@@ -14,11 +14,15 @@ CROSS=benchmarks/pairs_tosca_cross.txt
 mkdir -p "$OUT"
 /usr/bin/time -v $ICSKM bench "$DATA/tosca" --jobs 2 -o "$OUT/tosca_auto" 2> >(tee "$OUT/tosca_auto.log" >&2)
 /usr/bin/time -v $ICSKM bench "$DATA/tosca" --preset accurate --jobs 2 -o "$OUT/tosca_accurate" 2> >(tee "$OUT/tosca_accurate.log" >&2)
+/usr/bin/time -v $ICSKM bench "$DATA/tosca" --preset thorough --jobs 2 -o "$OUT/tosca_thorough" 2> >(tee "$OUT/tosca_thorough.log" >&2)
 $ICSKM bench "$DATA/tosca" --init landmarks:5 --preset accurate --jobs 2 -o "$OUT/tosca_lm5_accurate"
+OPENBLAS_NUM_THREADS=1 $ICSKM bench "$DATA/tosca" --init landmarks:5 --method pyfm-zoomout --jobs 2 -o "$OUT/tosca_pyfm"
 $ICSKM bench "$DATA/tosca" --method icp --jobs 2 -o "$OUT/tosca_icp"
 $ICSKM bench "$DATA/scape" --jobs 2 -o "$OUT/scape_auto"
 $ICSKM bench "$DATA/scape" --preset accurate --jobs 2 -o "$OUT/scape_accurate"
 $ICSKM bench "$DATA/scape" --preset accurate --allow-symmetry --jobs 2 -o "$OUT/scape_accurate_sym"
+$ICSKM bench "$DATA/scape" --preset thorough --jobs 2 -o "$OUT/scape_thorough"
+$ICSKM bench "$DATA/scape" --preset thorough --allow-symmetry --jobs 2 -o "$OUT/scape_thorough_sym"
 $ICSKM bench "$DATA/tosca" --pairs $CROSS --init pid-half --jobs 2 -o "$OUT/tosca_cross"
 $ICSKM bench "$DATA/tosca" --pairs $CROSS --init pid-half --preset accurate --jobs 2 -o "$OUT/tosca_cross_accurate"
 $ICSKM bench "$DATA/tosca" --pairs $CROSS --init pid-half --method pyfm-zoomout --jobs 2 -o "$OUT/tosca_cross_pyfm"
@@ -34,4 +38,5 @@ xvfb-run -a $PY benchmarks/studio_latency.py "$OUT"
 $PY benchmarks/nn_recall.py > "$OUT/nn_recall.txt"
 $PY benchmarks/timing_table.py "$OUT"
 $PY benchmarks/large_mesh.py "$OUT"
+$PY benchmarks/error_map_bound.py "$OUT"
 $PY benchmarks/make_report.py "$OUT"

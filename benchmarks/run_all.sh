@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every measurement behind BENCHMARKS.md (about 3 h on 2 cores with a warm
+# Every measurement behind BENCHMARKS.md (hours on 2 cores, the pyFM run the longest, with a warm
 # spectrum cache). The timing scripts (speed_david, timing_table, symmetry_tosca,
 # studio_latency, large_mesh) must run alone on the machine.
 # Usage: benchmarks/run_all.sh [OUT_DIR]   (needs ../shared/data or $ICSKM_DATA)

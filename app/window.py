@@ -25,6 +25,7 @@ from icskm_core.icskm import Options
 from icskm_core.kernels import parse_kernel
 
 from .engine import EngineProcess, frame_count, frame_label, match_events, symmetry_events
+from .lod import LOD_MIN_TRIANGLES, Proxy
 from .model import Session
 
 log = logging.getLogger(__name__)
@@ -125,6 +126,8 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._engine = None  # the process the worker relays (app.engine)
         self._mesh, self._err_mesh, self._actor, self._err_actor = {}, {}, {}, {}
         self._trees = {}
+        self._proxy: dict[str, Proxy] = {}  # coarse stand-ins of large meshes while a camera moves (app.lod)
+        self._lod_on = False
         self._colour_mode = "texture"
         self._distortion_range = None
         self._gl_tuned = False
@@ -150,6 +153,9 @@ class StudioWindow(QtWidgets.QMainWindow):
 
         self._cam_observers = []
         self.link_cameras(True)
+        for view in (self.view_source, self.view_target):
+            view.iren.add_observer("StartInteractionEvent", lambda *_: self._set_lod(True))
+            view.iren.add_observer("EndInteractionEvent", lambda *_: self._set_lod(False))
         for side, view in (("source", self.view_source), ("target", self.view_target)):
             view.enable_surface_point_picking(callback=lambda p, s=side: self.pick_point(s, p), show_message=False,
                                               show_point=False, left_clicking=False)
@@ -472,6 +478,20 @@ class StudioWindow(QtWidgets.QMainWindow):
             self.view_target.renderer.camera = self.view_source.renderer.camera.copy()
         self.view_target.render()
 
+    def _set_lod(self, on: bool):
+        """Large meshes drawn as their coarse stand-ins while a camera moves (both views: the cameras may be linked)."""
+        if on == self._lod_on or not self._proxy:
+            return
+        self._lod_on = on
+        for side, px in self._proxy.items():
+            if side not in self._actor:
+                continue
+            full = {"texture": self._actor[side], "error": self._err_actor[side]}
+            px.engage(full) if on else px.release(full)
+        if not on:
+            self.view_source.render()
+            self.view_target.render()
+
     def _on_session(self, event, payload):
         if event == "mesh":
             self._trees.pop(payload, None)
@@ -503,6 +523,18 @@ class StudioWindow(QtWidgets.QMainWindow):
                                               name="error", scalar_bar_args={"title": self._error_title(side), "n_labels": 3})
         self._err_actor[side].SetVisibility(False)
         self._mesh[side], self._err_mesh[side] = poly, err
+        self._proxy.pop(side, None)
+        if mesh.F.shape[0] >= LOD_MIN_TRIANGLES:
+            px = Proxy(poly)
+            px.copy_from(poly, err)
+            px.actors["texture"] = view.add_mesh(px.texture, scalars="rgb", rgb=True, smooth_shading=True,
+                                                 name="mesh_lod", reset_camera=False)
+            px.actors["error"] = view.add_mesh(px.error, scalars="error", clim=ERROR_RANGE, cmap="viridis",
+                                               smooth_shading=True, show_scalar_bar=False, name="error_lod",
+                                               reset_camera=False)
+            for a in px.actors.values():
+                a.SetVisibility(False)
+            self._proxy[side] = px
         view.add_text(f"{side}: {mesh.name} ({mesh.n_vertices} vertices)", font_size=9, name="title")
         self._apply_mode()
         view.reset_camera()
@@ -555,11 +587,15 @@ class StudioWindow(QtWidgets.QMainWindow):
                 if e is not None and self._distortion_range is None:
                     self._distortion_range = (0.0, float(np.percentile(e, 99)) or 1.0)  # fixed from the first map on
                     self._err_actor["target"].mapper.scalar_range = self._distortion_range
+                    if "target" in self._proxy:
+                        self._proxy["target"].actors["error"].mapper.scalar_range = self._distortion_range
             self._err_mesh["target"].point_data["error"][:] = e if e is not None else 0.0
             self._err_mesh["target"].Modified()
         else:
             self._mesh["target"].point_data["rgb"][:] = self._texture()[s.p2p_yx]
             self._mesh["target"].Modified()
+        if "target" in self._proxy:
+            self._proxy["target"].copy_from(self._mesh["target"], self._err_mesh["target"])
         self.view_target.render()
         self.updates += 1
         self.update_started.append(t0)
@@ -811,8 +847,12 @@ class StudioWindow(QtWidgets.QMainWindow):
         s.set_symmetry(result)
         self._err_mesh["source"].point_data["error"][:] = result.distance
         self._err_mesh["source"].Modified()
+        if "source" in self._proxy:
+            self._proxy["source"].copy_from(error=self._err_mesh["source"])
+            self._proxy["source"].actors["error"].mapper.scalar_range = self._err_actor["source"].mapper.scalar_range
         view = self.view_target
         view.clear_actors()
+        self._proxy.pop("target", None)
         poly = _display_poly(s.source)
         poly.point_data["rgb"] = self._texture()[result.p2p]
         view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")

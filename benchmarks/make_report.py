@@ -346,6 +346,18 @@ def main() -> None:
                 "views (also in software).")
         L.append("")
 
+    p = bench / "studio_fluidity.json"
+    if p.exists():
+        t = json.loads(p.read_text())
+        L += ["## Studio: a 100k-vertex pair on screen", "",
+              f"cat0 and cat6 subdivided once ({t['vertices']} vertices, {t['triangles']} triangles each; "
+              f"`benchmarks/studio_fluidity.py`), views of {t['view_px'][0]} x {t['view_px'][1]} pixels, {t['renderer']}. "
+              f"Each mouse move of a camera drag (both linked views redrawn) took {t['drag_ms']['median']:.0f} ms median "
+              f"(**{t['drag_fps']:.1f} frames/s**, 90th percentile {t['drag_ms']['p90']:.0f} ms), the large meshes drawn "
+              f"as stand-ins of {t['stand_in_triangles']} triangles while the camera moves (`app.lod`); drawn in full, "
+              f"the same drag took {t['drag_full_ms']['median']:.0f} ms a move. A new map's colours on the full target "
+              f"took {t['update_ms']['median']:.0f} ms median ({t['update_ms']['max']:.0f} ms max).", ""]
+
     p = bench / "error_map_bound.json"
     if p.exists():
         t = json.loads(p.read_text())

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every measurement behind BENCHMARKS.md (hours on 2 cores, the pyFM run the longest, with a warm
 # spectrum cache). The timing scripts (speed_david, timing_table, symmetry_tosca,
-# studio_latency, large_mesh) must run alone on the machine.
+# studio_latency, studio_fluidity, large_mesh) must run alone on the machine.
 # Usage: benchmarks/run_all.sh [OUT_DIR]   (needs ../shared/data or $ICSKM_DATA)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,6 +35,7 @@ $PY benchmarks/drift_from_truth.py "$OUT"
 $PY benchmarks/symmetry_tosca.py "$OUT"
 $PY benchmarks/speed_david.py "$OUT"
 xvfb-run -a $PY benchmarks/studio_latency.py "$OUT"
+xvfb-run -a -s "-screen 0 1920x1080x24" $PY benchmarks/studio_fluidity.py "$OUT"
 $PY benchmarks/nn_recall.py > "$OUT/nn_recall.txt"
 $PY benchmarks/timing_table.py "$OUT"
 $PY benchmarks/large_mesh.py "$OUT"

@@ -318,3 +318,51 @@ def test_scripted_mode_exit_codes(tmp_path, capsys):
     bad.write_text("not a mesh")
     assert studio_main([str(bad), str(bad), "--quit-after-load"]) == 2
     assert "icskm-studio: error:" in capsys.readouterr().err
+
+
+def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path):
+    """Meshes over app.lod.LOD_MIN_TRIANGLES are drawn as a clustered copy while a camera moves."""
+    from app.lod import LOD_MIN_TRIANGLES
+    from icskm_core.mesh import write_off
+    from icskm_core.shapes import bend, icosphere
+
+    V, F = icosphere(6)  # 81,920 triangles
+    assert len(F) >= LOD_MIN_TRIANGLES
+    write_off(tmp_path / "a.off", V, F)
+    write_off(tmp_path / "b.off", bend(V, 0.5), F)
+    s = Session()
+    s.load("source", tmp_path / "a.off")
+    s.load("target", tmp_path / "b.off")
+    w = StudioWindow(s)
+    w.quiet_dialogs = True
+    qtbot.addWidget(w)
+    w.show()
+    qtbot.waitExposed(w)
+    px = w._proxy["target"]
+    assert 5_000 < px.n_triangles < len(F) // 2
+    # a new map: the stand-in takes the colours of its nearest full vertices
+    p = np.random.default_rng(0).permutation(len(V))
+    s.set_result(p, p, 1, 1e-3)
+    full = w._mesh["target"].point_data["rgb"]
+    np.testing.assert_array_equal(px.texture.point_data["rgb"], full[px.ids])
+    # a drag in the source view (simulated mouse events): both views draw the stand-ins meanwhile, then the full meshes
+    during = []
+    ir = w.view_source.iren.interactor
+    ir.AddObserver("InteractionEvent", lambda *_: during.append(
+        (w._actor["target"].GetVisibility(), px.actors["texture"].GetVisibility(),
+         px.actors["error"].GetVisibility(), w._proxy["source"].actors["texture"].GetVisibility())))
+    ir.SetEventInformation(200, 200)
+    ir.InvokeEvent("LeftButtonPressEvent")
+    for x in range(200, 260, 10):
+        ir.SetEventInformation(x, 200)
+        ir.InvokeEvent("MouseMoveEvent")
+    ir.InvokeEvent("LeftButtonReleaseEvent")
+    assert during and all(d == (False, True, False, True) for d in during)
+    assert w._actor["target"].GetVisibility() and not px.actors["texture"].GetVisibility()
+    w.set_colour_mode("error")
+    w.view_target.iren.interactor.InvokeEvent("StartInteractionEvent")
+    assert px.actors["error"].GetVisibility() and not px.actors["texture"].GetVisibility()
+    np.testing.assert_allclose(px.error.point_data["error"], w._err_mesh["target"].point_data["error"][px.ids])
+    w.view_target.iren.interactor.InvokeEvent("EndInteractionEvent")
+    assert w._err_actor["target"].GetVisibility() and not px.actors["error"].GetVisibility()
+    w.close()

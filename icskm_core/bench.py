@@ -204,7 +204,9 @@ def run_pair(job: PairJob) -> dict:
 
     Keys: ``key``, ``source``, ``target``, ``n_source``, ``n_target``,
     ``errors`` (per evaluated point), ``summary``, ``timings`` (seconds per
-    phase), ``truth`` (identity or pid-half), ``params``, ``params_hash``.
+    phase), ``truth`` (identity or pid-half), ``params``, ``params_hash``;
+    with restarts, ``restarts`` (each run's seed and pullback residual) and
+    ``kept_run``.
     """
     from .geodesic import DistanceSolver
     from .mesh import read_mesh
@@ -220,6 +222,7 @@ def run_pair(job: PairJob) -> dict:
     points, truth, pairs, truth_kind = _ground_truth(job, ds, X, Y, rng)
     kind, _ = parse_init(job.init)
     timings: dict = {"read": time.perf_counter() - t0}
+    runs: dict = {}
     if job.method == "pyfm-zoomout":
         if pairs is None:
             raise InputError("pyfm-zoomout needs landmarks: use --init landmarks:K or pid-half")
@@ -237,6 +240,7 @@ def run_pair(job: PairJob) -> dict:
         res = match(X, Y, opts, landmarks=pairs, init="auto" if kind == "auto" else "landmarks", cache=job.cache,
                     parallel=multiprocessing.parent_process() is None, inverse=False)
         p2p = res.p2p_xy
+        runs = {k: res.init_info[k] for k in ("restarts", "kept_run") if k in res.init_info}
         timings.update({k: v for k, v in res.timings.items() if k != "total"})
         timings["match"] = time.perf_counter() - t
     t = time.perf_counter()
@@ -257,6 +261,7 @@ def run_pair(job: PairJob) -> dict:
         "truth": truth_kind, "errors": [round(float(e), 7) for e in err],
         "summary": summarise(err), "timings": timings,
         **({"flipped": flipped, "mirror": how} if flipped is not None else {}),
+        **runs,
         "params": job.params(), "params_hash": job.params_hash(),
     }
 

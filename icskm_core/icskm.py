@@ -86,12 +86,14 @@ class Options:
         (TOSCA's cats: the vertex areas' coefficient of variation is 1.1).
         ``"area"`` needs ``mass_x`` in :func:`iterate`.
     restarts : int
-        Runs of the iterations from the same initial map, with seeds
-        ``seed``, ``seed + 1``, ...; the run whose dense maps have the lowest
-        :func:`~icskm_core.refine.pullback_residual` is kept.  The random
-        samples decide which local minimum a run ends in (a tail folded onto
-        a leg in some runs, not in others); 1 = a single run (the paper).
-        Applied by :func:`~icskm_core.pipeline.match_iter`.
+        Runs of the iterations with seeds ``seed``, ``seed + 1``, ...: from
+        the initial map, then (automatic init) from its runner-up starts and
+        from fresh automatic inits with those seeds; the run whose dense maps
+        have the lowest :func:`~icskm_core.refine.pullback_residual` is kept.
+        The random probes and samples decide which local minimum a run ends
+        in (a tail folded onto a leg in some runs, not in others); 1 = a
+        single run (the paper).  Applied by
+        :func:`~icskm_core.pipeline.match_iter`.
     polish : int
         Iterations of the bijective refinement run on the final maps
         (:mod:`icskm_core.refine`, every vertex, both directions); 0 = none

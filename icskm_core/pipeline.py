@@ -30,7 +30,7 @@ class Phase:
     """A step other than an ICSKM iteration, with its time.
 
     ``name`` is one of spectrum, init, restart (a run of the iterations
-    begins), candidate (a run ended; payload: its score), select (payload:
+    begins), reinit (a restart's own automatic init), candidate (a run ended; payload: its score), select (payload:
     the kept run's last state and dense maps), maps, polish.
     """
 
@@ -151,11 +151,18 @@ def match_iter(
         info.update(auto, kind="auto")
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
-    # restarts begin from the automatic init's runner-up starts, if any, then from the chosen one again
+    # restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
+    # with the next seeds (its probes are random too); other inits start each run the same way
     n_runs = options.restarts
     best = None  # (score, run, last state, maps)
     for run, run_start in enumerate(start.runs(n_runs)):
         run_options = replace(options, seed=options.seed + run)
+        if run > len(start.alternatives) and isinstance(init, str) and init == "auto":
+            t = time.perf_counter()
+            run_start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=run_options.seed)
+            run_start = replace(run_start, alternatives=())
+            yield Phase("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
+                        {"start": run_start, "info": auto})
         if run_start.C is not None:
             run_options = run_options.starting_at(len(run_start.C))  # none of the signs the init fixed is dropped
         if run_start.p2p is None and options.bidirectional:

@@ -20,8 +20,9 @@
 ``thorough``
     ``accurate`` with 3 runs of the iterations (``restarts``): from the
     automatic init's runner-up starts when it has any (a human turned front
-    to back fits the kernels about as well as the true map), else with other
-    seeds (the random samples decide whether a run folds a tail onto a leg).
+    to back fits the kernels about as well as the true map), else from a
+    fresh automatic init with the next seed (its random probes decide, on
+    dog1 -> dog0, whether the map folds the tail onto a leg).
     The run with the lowest pullback residual is kept.  About 1.5x the
     time of ``accurate``.
 """

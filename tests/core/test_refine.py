@@ -133,3 +133,15 @@ def test_runs_start_from_the_alternatives_then_the_chosen_start_again():
     assert [r.C[0, 0] for r in runs] == [1.0, 2.0, 3.0, 1.0, 1.0]
     assert all(r.alternatives == () for r in runs)
     assert [r.C[0, 0] for r in Start(C=a.C).runs(2)] == [1.0, 1.0]
+
+
+def test_automatic_restarts_use_the_runner_ups_then_fresh_inits(pair):
+    X, Y, sx, sy = pair
+    o = Options(k=30, iters=4, samples=150, k_start=6, beta=1.0, restarts=3)
+    events = list(match_iter(X, Y, o, init="auto", spectra=(sx, sy)))
+    init = next(e for e in events if isinstance(e, Phase) and e.name == "init")
+    n_alt = len(init.payload["start"].alternatives)
+    reinits = [e for e in events if isinstance(e, Phase) and e.name == "reinit"]
+    assert len(reinits) == max(0, 2 - n_alt)
+    assert [e.detail.split("seed ")[1].rstrip(")") for e in reinits] == [str(r) for r in range(1 + n_alt, 3)]
+    assert sum(isinstance(e, Phase) and e.name == "candidate" for e in events) == 3

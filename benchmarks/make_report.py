@@ -342,8 +342,7 @@ def main() -> None:
             L.append("The longest stalls of the GUI thread, and the per-iteration updates inside them: " + "; ".join(
                 f"{st['ms']:.0f} ms at {st['at_s']:.0f} s ("
                 + (", ".join(f"update {u['update']}, {u['ms']:.0f} ms" for u in st["updates_inside"]) or "no update") + ")"
-                for st in stalls) + ". What a stall holds beyond its update is Qt composing the window's two OpenGL "
-                "views (also in software).")
+                for st in stalls) + ".")
         L.append("")
 
     p = bench / "studio_fluidity.json"

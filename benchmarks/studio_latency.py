@@ -51,7 +51,12 @@ def main() -> None:
     done = []
     w.run_finished.connect(lambda: (done.append(True), app.quit()))
     t0 = time.perf_counter()
-    QtCore.QTimer.singleShot(100, lambda: (timer.start(10), w.start_run()))
+    def begin():
+        last[0] = time.perf_counter()  # gaps count from here: the window's first paint is not the run's
+        timer.start(10)
+        w.start_run()
+
+    QtCore.QTimer.singleShot(100, begin)
     app.exec()
     wall = time.perf_counter() - t0
     timer.stop()

@@ -89,8 +89,8 @@ def main() -> None:
         L.append(f"| {name} | " + " | ".join(f"{x:.1f}" for x in v) + " | | as printed |")
     L += ["", "`accurate` is `default` followed by three iterations of the bijective refinement of `icskm_core.refine` "
           "(every vertex, both directions). `thorough` is `accurate` with three runs of the iterations (restarts: from the "
-          "automatic init's runner-up starts when it has any, else with other seeds), keeping the run with the lowest "
-          "pullback residual (`refine.pullback_residual`). The 7-pair subset is the first pair of each class in `pairs.txt` "
+          "automatic init's runner-up starts when it has any, then from fresh automatic inits with the next seeds), keeping, "
+          "among the runs whose maps keep orientation, the one with the lowest pullback residual (`refine.pullback_residual`). The 7-pair subset is the first pair of each class in `pairs.txt` "
           "(`benchmarks/pairs_tosca_subset.txt`). Seconds per pair are one process's time (the 45-pair runs used "
           "`--jobs 2`); pyFM computes its own eigen-decomposition (no cache), and three of its pairs ran beside other jobs."]
     for key in ("tosca_auto", "tosca_accurate", "tosca_thorough"):

@@ -1,7 +1,7 @@
 """Issue 4's "meshes up to 100k vertices stay fluid": frame times of the studio's views.
 
-cat0 and cat6 subdivided once (loop subdivision, 111,570 vertices and
-223,104 triangles each, written to a temporary folder) are loaded into the
+cat0 and cat6 subdivided once (loop subdivision, about 111k vertices and
+223k triangles each, written to a temporary folder) are loaded into the
 studio; a left-button drag across the source view is simulated (mouse
 events into its interactor; the linked target view follows), and each mouse move's wall time is
 recorded until both views have rendered, once as the studio draws a drag

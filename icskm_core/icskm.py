@@ -88,8 +88,10 @@ class Options:
     restarts : int
         Runs of the iterations with seeds ``seed``, ``seed + 1``, ...: from
         the initial map, then (automatic init) from its runner-up starts and
-        from fresh automatic inits with those seeds; the run whose dense maps
-        have the lowest :func:`~icskm_core.refine.pullback_residual` is kept.
+        from fresh automatic inits with those seeds; among the runs whose
+        dense maps keep orientation, the one with the lowest
+        :func:`~icskm_core.refine.pullback_residual` is kept (a mirror image
+        can have the lower residual).
         The random probes and samples decide which local minimum a run ends
         in (a tail folded onto a leg in some runs, not in others); 1 = a
         single run (the paper).  Applied by

@@ -24,6 +24,8 @@ log = logging.getLogger(__name__)
 
 __all__ = ["Phase", "MatchResult", "match_iter", "match"]
 
+RESTART_ORIENTATION = 0.5  # a restart's map whose orientation score is below this loses to any that keeps orientation
+
 
 @dataclass(frozen=True)
 class Phase:
@@ -154,7 +156,8 @@ def match_iter(
     # restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
     # with the next seeds (its probes are random too); other inits start each run the same way
     n_runs = options.restarts
-    best = None  # (score, run, last state, maps)
+    best = None  # (key, run, last state, maps)
+    probe = _init.OrientationProbe(mesh_x, seed=options.seed) if n_runs > 1 else None
     for run, run_start in enumerate(start.runs(n_runs)):
         run_options = replace(options, seed=options.seed + run)
         if run > len(start.alternatives) and isinstance(init, str) and init == "auto":
@@ -178,14 +181,17 @@ def match_iter(
             t = time.perf_counter()
             maps = last.maps()
             score = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, *maps)
-            yield Phase("candidate", f"run {run + 1}: pullback residual {score:.4g}", time.perf_counter() - t,
-                        {"run": run, "score": score})
-            if best is None or score < best[0]:
-                best = (score, run, last, maps)
+            orientation = probe.score(mesh_y, maps[0][probe.rows])
+            yield Phase("candidate", f"run {run + 1}: pullback residual {score:.4g}, orientation {orientation:+.2f}",
+                        time.perf_counter() - t, {"run": run, "score": score, "orientation": orientation})
+            # orientation first, as in the init: a mirror image fits the kernels as well as the map wanted
+            key = (orientation < RESTART_ORIENTATION, score)
+            if best is None or key < best[0]:
+                best = (key, run, last, maps)
     maps = None
     if best is not None:
         _, run, last, maps = best
-        log.info("restarts: run %d of %d kept (pullback residual %.4g)", run + 1, n_runs, best[0])
+        log.info("restarts: run %d of %d kept (pullback residual %.4g)", run + 1, n_runs, best[0][1])
         yield Phase("select", f"run {run + 1} of {n_runs} kept", 0.0, {"run": run, "state": last, "maps": maps})
     if options.polish and last is not None:
         t = time.perf_counter()
@@ -228,7 +234,8 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
                 run = ev.payload
             elif ev.name == "candidate":
                 info.setdefault("restarts", []).append({"run": ev.payload["run"], "seed": options.seed + ev.payload["run"],
-                                                        "pullback_residual": ev.payload["score"]})
+                                                        "pullback_residual": ev.payload["score"],
+                                                        "orientation": ev.payload["orientation"]})
             elif ev.name == "select":
                 state, polished = ev.payload["state"], ev.payload["maps"]
                 info["kept_run"] = ev.payload["run"]

@@ -23,8 +23,8 @@
     to back fits the kernels about as well as the true map), else from a
     fresh automatic init with the next seed (its random probes decide, on
     dog1 -> dog0, whether the map folds the tail onto a leg).
-    The run with the lowest pullback residual is kept.  About 1.5x the
-    time of ``accurate``.
+    Among the runs that keep orientation, the one with the lowest pullback
+    residual is kept.  About 1.6x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
 """
 
 from __future__ import annotations

@@ -107,9 +107,11 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
     events = list(match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy)))
     names = [e.name for e in events if isinstance(e, Phase)]
     assert names == ["init"] + ["restart", "candidate"] * 3 + ["select"]
-    scores = [e.payload["score"] for e in events if isinstance(e, Phase) and e.name == "candidate"]
+    cands = [e.payload for e in events if isinstance(e, Phase) and e.name == "candidate"]
+    scores = [c["score"] for c in cands]
     kept = events[-1].payload["run"]
-    assert scores[kept] == min(scores)
+    # orientation first (a bent blob: every run keeps it), then the lowest residual
+    assert all(c["orientation"] > 0.5 for c in cands) and scores[kept] == min(scores)
     res = match(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy))
     assert res.init_info["kept_run"] == kept
     assert [r["seed"] for r in res.init_info["restarts"]] == [3, 4, 5]

@@ -48,15 +48,19 @@ def test_automatic_init_finds_the_gorilla_left_right_function(data):
     assert s["within_0.1"] >= 90, s
 
 
-def test_thorough_restarts_turn_a_scape_human_the_right_way_round(data):
-    """On mesh011 -> mesh021 the automatic init's best fit keeps orientation but turns the body
-    front to back (accurate: 0.3 % within 0.05); the true map is its runner-up start, and after
-    the full iterations it has the lower pullback residual (measured 58.9 / 94.4 / 100)."""
-    X = read_mesh(data / "scape/meshes/mesh011.off")
-    Y = read_mesh(data / "scape/meshes/mesh021.off")
+@pytest.mark.parametrize("src, tgt", [("mesh011", "mesh021"), ("mesh017", "mesh015")])
+def test_thorough_restarts_on_scape_humans(data, src, tgt):
+    """mesh011 -> mesh021: the automatic init's best fit keeps orientation but turns the body
+    front to back (accurate: 0.3 % within 0.05); the true map is its runner-up start and, after
+    the full iterations, has the lower pullback residual.  mesh017 -> mesh015: a restart's fresh
+    init ends in the mirror image, with a residual 25 % lower than the true map's: orientation
+    ranks first, so it is not kept."""
+    X = read_mesh(data / f"scape/meshes/{src}.off")
+    Y = read_mesh(data / f"scape/meshes/{tgt}.off")
     res = match(X, Y, PRESETS["thorough"], init="auto")
-    assert res.init_info["alternatives"] >= 1 and res.init_info["kept_run"] >= 1
-    scores = [r["pullback_residual"] for r in res.init_info["restarts"]]
-    assert scores[res.init_info["kept_run"]] == min(scores)
+    runs = res.init_info["restarts"]
+    kept = runs[res.init_info["kept_run"]]
+    assert kept["orientation"] >= 0.5
+    assert kept["pullback_residual"] == min(r["pullback_residual"] for r in runs if r["orientation"] >= 0.5)
     s = _score(X, Y, res.p2p_xy)
-    assert s["within_0.05"] >= 85, s
+    assert s["within_0.05"] >= 85, (s, runs)

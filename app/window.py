@@ -75,9 +75,9 @@ def _display_poly(mesh) -> pv.PolyData:
 class EnergyPlot(QtWidgets.QWidget):
     """Distortion per iteration, log scale (pyqtgraph).
 
-    pyqtgraph draws with Qt's own painter: one update of the curve costs
-    about a millisecond, where a matplotlib canvas with a log axis took about
-    30 ms a redraw on the GUI thread (measured with the studio on david).
+    pyqtgraph draws with Qt's own painter; a matplotlib canvas with a log
+    axis was, after the render, the largest cost on the GUI thread per
+    iteration when the studio was profiled on david.
     """
 
     def __init__(self, parent=None):

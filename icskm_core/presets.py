@@ -24,7 +24,7 @@
     fresh automatic init with the next seed (its random probes decide, on
     dog1 -> dog0, whether the map folds the tail onto a leg).
     Among the runs that keep orientation, the one with the lowest pullback
-    residual is kept.  About 1.6x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
+    residual is kept.  About 1.7x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
 """
 
 from __future__ import annotations

@@ -262,6 +262,20 @@ def main() -> None:
                   "on average (chosen once per pair, as in the paper's SCAPE figure); SCAPE gives no dense symmetry, so the "
                   "mirror is the target's own computed intrinsic symmetry (`icskm_core.symmetry`). "
                   f"Mirrored: {', '.join(fl) if fl else 'none'}."]
+        th_sym = summaries.get("scape_thorough_sym")
+        if th_sym is not None:
+            fl = th_sym.get("flipped_pairs", [])
+            L[-1] += f" With `thorough`, mirrored: {', '.join(fl) if fl else 'none'}."
+        pp_a, pp_t = per_pair("scape_accurate"), per_pair("scape_thorough")
+        if pp_a and pp_t:
+            moved = [f"{a} -> {b} {pp_a[(a, b)][1]:.1f} -> {pp_t[(a, b)][1]:.1f}" for a, b in pp_t
+                     if (a, b) in pp_a and abs(pp_t[(a, b)][1] - pp_a[(a, b)][1]) > 5]
+            wrong = [f"{a} -> {b}" for a, b in pp_t if pp_t[(a, b)][1] < 20]
+            L += ["", "`thorough` against `accurate`, % within 0.05 where they differ by more than 5 points: "
+                  + ("; ".join(moved) if moved else "none") + ". "
+                  + (f"Still wrong with `thorough` ({', '.join(wrong)}): the kept map is wrong everywhere, also "
+                     "against the mirrored truth; it keeps orientation, and the pullback residual does not rank a "
+                     "right map first on these pairs." if wrong else "")]
         L.append("")
 
     p = bench / "timing_table.json"

@@ -25,4 +25,4 @@ __all__ = [
     "Options", "PRESETS", "IterationState", "iterate", "run",
     "Phase", "MatchResult", "match", "match_iter",
 ]
-__version__ = "0.4.0"
+__version__ = "0.5.0"

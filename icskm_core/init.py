@@ -12,7 +12,9 @@ from .nn import nearest
 
 log = logging.getLogger(__name__)
 
-__all__ = ["from_landmarks", "landmark_fmap", "automatic", "automatic_start", "Start", "sign_candidates"]
+__all__ = ["from_landmarks", "landmark_fmap", "automatic", "automatic_start", "Start", "sign_candidates", "CONFIDENT"]
+
+CONFIDENT = 0.5  # an orientation score at or above this: the map clearly keeps orientation
 
 
 def from_landmarks(mesh_x, mesh_y, pairs: np.ndarray) -> np.ndarray:
@@ -291,7 +293,7 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, **kwargs) -> tuple[np.ndarray, dic
 
 
 def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
-                    distortion_slack: float = 1.5, confident: float = 0.5, n_finalists: int = 4, screen_points: int = 2000,
+                    distortion_slack: float = 1.5, confident: float = CONFIDENT, n_finalists: int = 4, screen_points: int = 2000,
                     probe_points: int = 12000, extend: int = 4) -> tuple[Start, dict]:
     """Initial map with no landmarks.
 

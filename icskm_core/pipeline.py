@@ -24,8 +24,6 @@ log = logging.getLogger(__name__)
 
 __all__ = ["Phase", "MatchResult", "match_iter", "match"]
 
-RESTART_ORIENTATION = 0.5  # a restart's map whose orientation score is below this loses to any that keeps orientation
-
 
 @dataclass(frozen=True)
 class Phase:
@@ -185,7 +183,7 @@ def match_iter(
             yield Phase("candidate", f"run {run + 1}: pullback residual {score:.4g}, orientation {orientation:+.2f}",
                         time.perf_counter() - t, {"run": run, "score": score, "orientation": orientation})
             # orientation first, as in the init: a mirror image fits the kernels as well as the map wanted
-            key = (orientation < RESTART_ORIENTATION, score)
+            key = (orientation < _init.CONFIDENT, score)
             if best is None or key < best[0]:
                 best = (key, run, last, maps)
     maps = None

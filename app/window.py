@@ -25,6 +25,7 @@ from icskm_core.icskm import Options
 from icskm_core.kernels import parse_kernel
 
 from .engine import EngineProcess, frame_count, frame_label, match_events, symmetry_events
+from .drag import LandmarkDrag
 from .lod import LOD_MIN_TRIANGLES, Proxy
 from .model import Session
 
@@ -149,16 +150,24 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.setCentralWidget(split)
         self._build_panels()
         self._build_menu()
-        self.statusBar().showMessage("right-click a surface to place a landmark")
+        self.statusBar().showMessage("right-click a surface to place a landmark; left-drag a landmark to move it")
 
         self._cam_observers = []
         self.link_cameras(True)
         for view in (self.view_source, self.view_target):
             view.iren.add_observer("StartInteractionEvent", lambda *_: self._set_lod(True))
             view.iren.add_observer("EndInteractionEvent", lambda *_: self._set_lod(False))
+        self._drag = {}
         for side, view in (("source", self.view_source), ("target", self.view_target)):
             view.enable_surface_point_picking(callback=lambda p, s=side: self.pick_point(s, p), show_message=False,
                                               show_point=False, left_clicking=False)
+            self._drag[side] = LandmarkDrag(
+                view, positions=lambda s=side: self._landmark_positions(s),
+                surfaces=lambda s=side: [self._mesh[s]] if s in self._mesh else [],
+                snap=lambda p, s=side: self._snap(s, p),
+                moved=lambda row, v, s=side: self._drag_moved(s, row, v),
+                clicked=lambda row: self.table.selectRow(row),
+                started=lambda: self._set_lod(True), ended=lambda: self._set_lod(False))
         session.subscribe(self._on_session)
         for side in ("source", "target"):
             if getattr(session, side) is not None:
@@ -354,10 +363,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         mesh = getattr(self.session, side)
         if mesh is None or point is None:
             return None
-        tree = self._trees.get(side)
-        if tree is None:
-            tree = self._trees[side] = cKDTree(mesh.V)
-        v = int(tree.query(np.asarray(point, float))[1])
+        v = self._snap(side, point)
         repick = self.landmark_buttons["Re-pick"]
         row = self._selected_row()
         try:
@@ -373,6 +379,28 @@ class StudioWindow(QtWidgets.QMainWindow):
             self.show_error(str(exc))
             return None
         return v
+
+    def _snap(self, side: str, point) -> int:
+        """The vertex of that side's mesh nearest a 3D point."""
+        tree = self._trees.get(side)
+        if tree is None:
+            tree = self._trees[side] = cKDTree(getattr(self.session, side).V)
+        return int(tree.query(np.asarray(point, float))[1])
+
+    def _landmark_positions(self, side: str) -> np.ndarray:
+        mesh = getattr(self.session, side)
+        picks = self.session.landmarks.source if side == "source" else self.session.landmarks.target
+        if mesh is None or not picks:
+            return np.zeros((0, 3))
+        return np.asarray(mesh.V)[list(picks)]
+
+    def _drag_moved(self, side: str, row: int, vertex: int):
+        """A landmark dragged along the surface (app.drag) lands on a vertex: one undoable move."""
+        picks = self.session.landmarks.source if side == "source" else self.session.landmarks.target
+        if picks[row] != vertex:
+            self.session.move(side, row, vertex)
+        self.table.selectRow(row)
+        self.statusBar().showMessage(f"landmark {row + 1} moved to {side} vertex {vertex}")
 
     def _selected_row(self) -> int | None:
         rows = sorted({i.row() for i in self.table.selectedIndexes()})

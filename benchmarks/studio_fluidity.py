@@ -83,6 +83,22 @@ def main() -> None:
         p = rng.integers(0, n, n)
         s.set_result(p, p, 1 + len(s.frames), 1e-3)
 
+    def landmark_drag(count):
+        """A landmark dragged along the source surface (app.drag): wall time of each mouse move."""
+        x0, y0 = w.view_source.width() // 2, w.view_source.height() // 2
+        s.clear_landmarks()
+        s.pick("source", w._snap("source", w._drag["source"].pick(x0, y0)))
+        x, y = w._drag["source"]._display(s.source.V[s.landmarks.source[0]])[:2].round().astype(int)
+        ir.SetEventInformation(int(x), int(y))
+        ir.InvokeEvent("LeftButtonPressEvent")
+        assert w._drag["source"].row == 0, "the press did not grab the landmark"
+        ts = frame_times(lambda i: (ir.SetEventInformation(int(x), int(y) + 2 * (i + 2)), ir.InvokeEvent("MouseMoveEvent")),
+                         count)
+        ir.InvokeEvent("LeftButtonReleaseEvent")
+        app.processEvents()
+        return ts
+
+    lm_drag = landmark_drag(23)
     lod = drag(43)
     proxies, w._proxy = w._proxy, {}  # the same drag drawing the full meshes
     full = drag(23)
@@ -95,11 +111,13 @@ def main() -> None:
            "drag_ms": {"median": 1000 * float(np.median(lod)), "p90": 1000 * float(np.percentile(lod, 90))},
            "drag_fps": float(1.0 / np.median(lod)),
            "drag_full_ms": {"median": 1000 * float(np.median(full)), "p90": 1000 * float(np.percentile(full, 90))},
+"landmark_drag_ms": {"median": 1000 * float(np.median(lm_drag)), "p90": 1000 * float(np.percentile(lm_drag, 90))},
            "update_ms": {"median": 1000 * float(np.median(upd)), "max": 1000 * float(upd.max())}}
     print(f"studio, two views of {n} vertices ({res['triangles']} triangles), {res['renderer']}: a mouse move of a "
           f"camera drag (both views) {res['drag_ms']['median']:.0f} ms median ({res['drag_fps']:.1f} frames/s), "
           f"90th percentile {res['drag_ms']['p90']:.0f} ms, drawing stand-ins of {res['stand_in_triangles']} triangles; "
-          f"drawing the full meshes {res['drag_full_ms']['median']:.0f} ms median; a new map on the target "
+          f"drawing the full meshes {res['drag_full_ms']['median']:.0f} ms median; a mouse move dragging a landmark along the "
+          f"source {res['landmark_drag_ms']['median']:.0f} ms median, 90th percentile {res['landmark_drag_ms']['p90']:.0f} ms; a new map on the target "
           f"{res['update_ms']['median']:.0f} ms median, {res['update_ms']['max']:.0f} ms max")
     write_json(out / "studio_fluidity.json", res)
     w.close()

@@ -366,3 +366,46 @@ def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path):
     w.view_target.iren.interactor.InvokeEvent("EndInteractionEvent")
     assert w._err_actor["target"].GetVisibility() and not px.actors["error"].GetVisibility()
     w.close()
+
+
+def test_drag_a_landmark_along_the_surface(window, qtbot):
+    s = window.session
+    s.clear_landmarks()
+    view = window.view_source
+    w, h = view.window_size
+    view.iren._mouse_right_button_click(w // 2, h // 2)  # a landmark where the surface faces the camera (no partner yet)
+    drag = window._drag["source"]
+    start = s.landmarks.source[0]
+    x0, y0 = drag._display(s.source.V[start])[:2].round().astype(int)
+    # somewhere else on the surface, a few pixels away
+    x1, y1 = next((x0 + dx, y0 + dy) for dx, dy in ((0, 25), (0, -25), (25, 0), (-25, 0))
+                  if drag.pick(x0 + dx, y0 + dy) is not None)
+    expected = window._snap("source", drag.pick(x1, y1))
+    assert expected != start
+    camera = view.camera_position
+    ir = view.iren.interactor
+    ir.SetEventInformation(int(x0), int(y0))
+    ir.InvokeEvent("LeftButtonPressEvent")
+    for t in np.linspace(0, 1, 6):
+        ir.SetEventInformation(int(round(x0 + t * (x1 - x0))), int(round(y0 + t * (y1 - y0))))
+        ir.InvokeEvent("MouseMoveEvent")
+        assert drag.row == 0  # held while the button is down
+    ir.InvokeEvent("LeftButtonReleaseEvent")
+    assert s.landmarks.source[0] == expected and drag.row is None
+    assert view.camera_position == camera  # the drag moved the landmark, not the camera
+    assert window._selected_row() == 0
+    assert s.undo() and s.landmarks.source[0] == start  # one undo step for the whole drag
+    window.table.clearSelection()
+    ir.SetEventInformation(int(x0), int(y0))  # a press and release in place selects the landmark
+    ir.InvokeEvent("LeftButtonPressEvent")
+    ir.InvokeEvent("LeftButtonReleaseEvent")
+    assert window._selected_row() == 0 and s.landmarks.source[0] == start
+    # a press away from every landmark turns the camera as before
+    far = (5, 5)
+    ir.SetEventInformation(*far)
+    ir.InvokeEvent("LeftButtonPressEvent")
+    for x in range(5, 60, 10):
+        ir.SetEventInformation(x, 5)
+        ir.InvokeEvent("MouseMoveEvent")
+    ir.InvokeEvent("LeftButtonReleaseEvent")
+    assert view.camera_position != camera and s.landmarks.source[0] == start

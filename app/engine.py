@@ -128,6 +128,25 @@ class EngineDied(RuntimeError):
     """The engine process ended without saying why (killed, or crashed in native code)."""
 
 
+ENGINE_NICE = 10  # the engine's scheduling priority below the GUI's (``ICSKM_ENGINE_NICE`` overrides)
+
+
+def _lower_priority() -> None:
+    """Yield the CPU to the GUI process when both want it (Unix ``nice``; elsewhere nothing).
+
+    Without a GPU, a view renders on the CPU (Mesa's llvmpipe splits a frame over one thread per
+    core), so a render that shares its cores with the engine at the same priority takes up to twice
+    as long.  A niced engine loses almost nothing: the GUI is idle between updates.
+    """
+    import os
+
+    if hasattr(os, "nice"):
+        try:
+            os.nice(int(os.environ.get("ICSKM_ENGINE_NICE", ENGINE_NICE)))
+        except (OSError, ValueError):
+            log.warning("could not lower the engine's priority")
+
+
 def _serve() -> None:
     """The engine process (``python -m app.engine``): read ``(fn, args)``, send every event of ``fn(*args)``
     as a pickle, then ``("done",)`` or ``("raised", exc)``."""
@@ -137,6 +156,7 @@ def _serve() -> None:
     from icskm_core.subprocess_io import protocol_stream
 
     out = protocol_stream()
+    _lower_priority()
     fn, args = pickle.load(sys.stdin.buffer)
 
     def send(msg):

@@ -368,7 +368,11 @@ def main() -> None:
               f"Each mouse move of a camera drag (both linked views redrawn) took {t['drag_ms']['median']:.0f} ms median "
               f"(**{t['drag_fps']:.1f} frames/s**, 90th percentile {t['drag_ms']['p90']:.0f} ms), the large meshes drawn "
               f"as stand-ins of {t['stand_in_triangles']} triangles while the camera moves (`app.lod`); drawn in full, "
-              f"the same drag took {t['drag_full_ms']['median']:.0f} ms a move. A new map's colours on the full target "
+              f"the same drag took {t['drag_full_ms']['median']:.0f} ms a move. "
+              + (f"Dragging a landmark along the source surface (`app.drag`: the cursor's ray into a cell locator of the "
+                 f"full mesh, the view drawn with its stand-in) took {t['landmark_drag_ms']['median']:.0f} ms a move "
+                 f"(90th percentile {t['landmark_drag_ms']['p90']:.0f} ms). " if "landmark_drag_ms" in t else "")
+              + f"A new map's colours on the full target "
               f"took {t['update_ms']['median']:.0f} ms median ({t['update_ms']['max']:.0f} ms max).", ""]
 
     p = bench / "error_map_bound.json"

@@ -40,6 +40,9 @@ __all__ = [
 ]
 
 METHODS = ("icskm", "icp", "pyfm-zoomout")
+# bump when the landmark draw, the protocol's samples or the geodesic evaluator change: every
+# stored result of a peer method (pyFM) is then recomputed; ICSKM results follow the package version
+PROTOCOL_REVISION = 1
 
 
 # ---------------------------------------------------------------- the dataset
@@ -153,7 +156,14 @@ class PairJob:
         return f"{self.source}_to_{self.target}"
 
     def params(self) -> dict:
-        """What the result depends on (the code version too: an upgrade recomputes)."""
+        """What the result depends on, code versions included: an upgrade recomputes.
+
+        An ICSKM result depends on this package's version.  A pyFM result
+        depends on pyFM's version and on this package only through the
+        protocol (landmark draw, samples, geodesic evaluator):
+        :data:`PROTOCOL_REVISION` stands for those, so that an upgrade of the
+        engine does not rerun a peer whose figures it cannot change.
+        """
         from . import __version__
 
         d = asdict(self)
@@ -161,7 +171,11 @@ class PairJob:
             d.pop(k)
         if not d["allow_symmetry"]:
             d.pop("allow_symmetry")  # results stored before the option existed keep their key
-        d["version"] = __version__
+        if self.method == "pyfm-zoomout":
+            d.pop("preset")  # ICSKM's presets do not apply to the peer
+            d["version"] = f"pyfmaps {_pyfm_version()}, protocol {PROTOCOL_REVISION}"
+        else:
+            d["version"] = __version__
         return d
 
     def params_hash(self) -> str:
@@ -288,6 +302,15 @@ def _mirrored_truth(job: PairJob, ds: Dataset, Y, truth: np.ndarray) -> tuple[np
 
     sym = symmetry_map(Y, cache=job.cache, seed=job.seed)
     return sym.p2p[truth], "computed self-map"
+
+
+def _pyfm_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("pyfmaps")
+    except PackageNotFoundError:
+        return "absent"
 
 
 def _stable(s: str) -> int:

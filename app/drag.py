@@ -47,7 +47,7 @@ class LandmarkDrag:
         self.view = view
         self._positions, self._surfaces, self._snap = positions, surfaces, snap
         self._moved, self._clicked, self._started, self._ended = moved, clicked, started, ended
-        self._locators: dict[int, object] = {}
+        self._locators: dict[int, tuple] = {}  # id(mesh) -> (mesh, its vtkStaticCellLocator)
         self._marker = pv.PolyData(np.zeros((1, 3)))  # the point that follows the cursor during a drag
         self._marker_actor = None
         self.row: int | None = None  # the landmark being dragged
@@ -85,15 +85,16 @@ class LandmarkDrag:
 
         near, far = self._world((x, y, 0.0)), self._world((x, y, 1.0))
         best, best_t = None, np.inf
-        for data in self._surfaces():
-            if data is None or data.n_cells == 0:
-                continue
-            loc = self._locators.get(id(data))
-            if loc is None or loc.GetDataSet() is not data:  # one locator per displayed mesh, built at the first pick
+        surfaces = [d for d in self._surfaces() if d is not None and d.n_cells > 0]
+        # one locator per mesh shown, built at its first pick; a mesh no longer shown lets its locator go
+        self._locators = {id(d): (d, loc) for d, loc in self._locators.values() if any(d is e for e in surfaces)}
+        for data in surfaces:
+            if id(data) not in self._locators:
                 loc = vtkStaticCellLocator()
                 loc.SetDataSet(data)
                 loc.BuildLocator()
-                self._locators[id(data)] = loc
+                self._locators[id(data)] = (data, loc)
+            loc = self._locators[id(data)][1]
             points, cells = vtkPoints(), vtkIdList()
             if not loc.IntersectWithLine(near, far, 0.0, points, cells) or points.GetNumberOfPoints() == 0:
                 continue

@@ -409,3 +409,8 @@ def test_drag_a_landmark_along_the_surface(window, qtbot):
         ir.InvokeEvent("MouseMoveEvent")
     ir.InvokeEvent("LeftButtonReleaseEvent")
     assert view.camera_position != camera and s.landmarks.source[0] == start
+    # another source mesh: picks land on it (the old mesh's locator is let go)
+    s.load("source", demo_paths()[1])
+    hit = drag.pick(w // 2, h // 2)
+    assert hit is not None and np.linalg.norm(s.source.V - hit, axis=1).min() < 0.05 * np.ptp(s.source.V)
+    assert [m for m, _ in drag._locators.values()] == [window._mesh["source"]]

@@ -128,7 +128,7 @@ class EngineDied(RuntimeError):
     """The engine process ended without saying why (killed, or crashed in native code)."""
 
 
-ENGINE_NICE = 10  # the engine's scheduling priority below the GUI's (``ICSKM_ENGINE_NICE`` overrides)
+ENGINE_NICE = 5  # the engine's scheduling priority below the GUI's (``ICSKM_ENGINE_NICE`` overrides)
 
 
 def _lower_priority() -> None:
@@ -136,7 +136,9 @@ def _lower_priority() -> None:
 
     Without a GPU, a view renders on the CPU (Mesa's llvmpipe splits a frame over one thread per
     core), so a render that shares its cores with the engine at the same priority takes up to twice
-    as long.  A niced engine loses almost nothing: the GUI is idle between updates.
+    as long.  A niced engine loses almost nothing to the GUI, idle between updates; but beside other
+    work at normal priority it gets a smaller share of the machine (at nice 10, a 4-iteration demo run
+    took over a minute beside four benchmark processes), hence a mild 5.
     """
     import os
 

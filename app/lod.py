@@ -40,6 +40,9 @@ class Proxy:
         qc.SetNumberOfDivisions(DIVISIONS, DIVISIONS, DIVISIONS)
         qc.Update()
         coarse = pv.wrap(qc.GetOutput())
+        # normals once, for Gouraud shading (the point order is kept: no vertex is split)
+        coarse.point_data.active_normals = np.asarray(
+            coarse.compute_normals(cell_normals=False, split_vertices=False).point_data["Normals"])
         self.ids = cKDTree(np.asarray(full.points)).query(np.asarray(coarse.points))[1]  # full vertex per coarse vertex
         # one copy per displayed array, so each actor keeps its own active scalars
         self.texture = coarse.copy()

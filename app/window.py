@@ -35,6 +35,9 @@ log = logging.getLogger(__name__)
 ERROR_RANGE = (0.0, 0.1)
 #: above this many vertices the studio asks before starting a run
 LARGE_MESH = 100_000
+# seconds: a run's updates draw a large target's stand-in when one full frame takes longer (a GPU draws david
+# in 1-3 ms; Mesa's llvmpipe on the 2-core VM in about 27 ms, 45-65 ms per update with the colours)
+RUN_FRAME_BUDGET = 0.015
 
 
 def position_colours(V: np.ndarray) -> np.ndarray:
@@ -67,6 +70,9 @@ def _display_poly(mesh) -> pv.PolyData:
     Without normals, smooth shading makes VTK recompute them on every change
     of a colour array: 45 ms of each per-iteration update of david12 under
     llvmpipe, against 5 ms with them (``benchmarks/studio_latency.py``).
+    The meshes are added with Gouraud interpolation rather than PyVista's
+    ``smooth_shading``, whose normals filter would still run on every change
+    (2.5 ms a frame on david12, same pixels).
     """
     poly = pv.PolyData(np.asarray(mesh.V, float), _faces(mesh))
     poly.point_data.active_normals = np.asarray(mesh.vertex_normals, float)
@@ -128,7 +134,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._mesh, self._err_mesh, self._actor, self._err_actor = {}, {}, {}, {}
         self._trees = {}
         self._proxy: dict[str, Proxy] = {}  # coarse stand-ins of large meshes while a camera moves (app.lod)
-        self._lod_on = False
+        self._lod_reasons: set[str] = set()  # why the stand-ins are drawn now (camera, run)
         self._colour_mode = "texture"
         self._distortion_range = None
         self._gl_tuned = False
@@ -506,18 +512,41 @@ class StudioWindow(QtWidgets.QMainWindow):
             self.view_target.renderer.camera = self.view_source.renderer.camera.copy()
         self.view_target.render()
 
-    def _set_lod(self, on: bool):
-        """Large meshes drawn as their coarse stand-ins while a camera moves (both views: the cameras may be linked)."""
-        if on == self._lod_on or not self._proxy:
+    def _set_lod(self, on: bool, reason: str = "camera"):
+        """Large meshes drawn as their coarse stand-ins (``app.lod``) while any reason holds: a camera or a
+        landmark moving (both views: the cameras may be linked), or a run whose full frames are too slow."""
+        before = bool(self._lod_reasons)
+        (self._lod_reasons.add if on else self._lod_reasons.discard)(reason)
+        if bool(self._lod_reasons) == before or not self._proxy:
             return
-        self._lod_on = on
+        self._engage_proxies(bool(self._lod_reasons))
+        if not self._lod_reasons:
+            self.view_source.render()
+            self.view_target.render()
+
+    def _engage_proxies(self, on: bool):
         for side, px in self._proxy.items():
             if side not in self._actor:
                 continue
             full = {"texture": self._actor[side], "error": self._err_actor[side]}
             px.engage(full) if on else px.release(full)
+
+    def _run_lod(self, on: bool):
+        """A run on a large target draws its per-iteration updates on the stand-in when a full frame of the
+        target view takes longer than RUN_FRAME_BUDGET (a software renderer); the full mesh comes back when
+        the run ends."""
         if not on:
-            self.view_source.render()
+            self._set_lod(False, "run")
+            return
+        if "target" not in self._proxy or self._lod_reasons:
+            return
+        t = time.perf_counter()
+        self.view_target.render()
+        full_frame = time.perf_counter() - t
+        if full_frame > RUN_FRAME_BUDGET:
+            log.info("a full frame of the target took %.0f ms: the run's updates draw its %d-triangle stand-in",
+                     1000 * full_frame, self._proxy["target"].n_triangles)
+            self._set_lod(True, "run")
             self.view_target.render()
 
     def _on_session(self, event, payload):
@@ -544,10 +573,10 @@ class StudioWindow(QtWidgets.QMainWindow):
             poly.point_data["rgb"] = self._source_rgb
         else:
             poly.point_data["rgb"] = np.full((mesh.n_vertices, 3), 200, np.uint8)
-        self._actor[side] = view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
+        self._actor[side] = view.add_mesh(poly, scalars="rgb", rgb=True, interpolation="gouraud", name="mesh")
         err = _display_poly(mesh)
         err.point_data["error"] = np.zeros(mesh.n_vertices)
-        self._err_actor[side] = view.add_mesh(err, scalars="error", clim=ERROR_RANGE, cmap="viridis", smooth_shading=True,
+        self._err_actor[side] = view.add_mesh(err, scalars="error", clim=ERROR_RANGE, cmap="viridis", interpolation="gouraud",
                                               name="error", scalar_bar_args={"title": self._error_title(side), "n_labels": 3})
         self._err_actor[side].SetVisibility(False)
         self._mesh[side], self._err_mesh[side] = poly, err
@@ -555,10 +584,10 @@ class StudioWindow(QtWidgets.QMainWindow):
         if mesh.F.shape[0] >= LOD_MIN_TRIANGLES:
             px = Proxy(poly)
             px.copy_from(poly, err)
-            px.actors["texture"] = view.add_mesh(px.texture, scalars="rgb", rgb=True, smooth_shading=True,
+            px.actors["texture"] = view.add_mesh(px.texture, scalars="rgb", rgb=True, interpolation="gouraud",
                                                  name="mesh_lod", reset_camera=False)
             px.actors["error"] = view.add_mesh(px.error, scalars="error", clim=ERROR_RANGE, cmap="viridis",
-                                               smooth_shading=True, show_scalar_bar=False, name="error_lod",
+                                               interpolation="gouraud", show_scalar_bar=False, name="error_lod",
                                                reset_camera=False)
             for a in px.actors.values():
                 a.SetVisibility(False)
@@ -593,6 +622,9 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._update_colours()
 
     def _apply_mode(self):
+        engaged = bool(self._lod_reasons)
+        if engaged:
+            self._engage_proxies(False)  # the full actors' visibility is what the stand-ins copy
         for side, view in (("source", self.view_source), ("target", self.view_target)):
             if side not in self._actor:
                 continue
@@ -601,6 +633,9 @@ class StudioWindow(QtWidgets.QMainWindow):
             self._err_actor[side].SetVisibility(err_on)
             for bar in list(view.scalar_bars.values()):
                 bar.SetVisibility(err_on)
+        if engaged:
+            self._engage_proxies(True)
+        for view in (self.view_source, self.view_target):
             view.render()
 
     def _update_colours(self):
@@ -780,6 +815,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         def work(engine=self._engine):
             yield from engine.events()
 
+        self._run_lod(True)
         self._launch(work(), self._on_progress, self._on_run_finished)
 
     def _launch(self, worker, on_yield, on_done):
@@ -826,6 +862,7 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def _on_run_finished(self):
         self._worker = None
+        self._run_lod(False)
         self._busy(False)
         if self.last_error is None:
             n = len(self.session.frames)
@@ -883,7 +920,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._proxy.pop("target", None)
         poly = _display_poly(s.source)
         poly.point_data["rgb"] = self._texture()[result.p2p]
-        view.add_mesh(poly, scalars="rgb", rgb=True, smooth_shading=True, name="mesh")
+        view.add_mesh(poly, scalars="rgb", rgb=True, interpolation="gouraud", name="mesh")
         view.add_text("source, texture pulled through its symmetry (mirrored)", font_size=9, name="title")
         self._actor.pop("target", None)
         self._mesh.pop("target", None)

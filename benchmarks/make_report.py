@@ -92,7 +92,9 @@ def main() -> None:
           "automatic init's runner-up starts when it has any, then from fresh automatic inits with the next seeds), keeping, "
           "among the runs whose maps keep orientation, the one with the lowest pullback residual (`refine.pullback_residual`). The 7-pair subset is the first pair of each class in `pairs.txt` "
           "(`benchmarks/pairs_tosca_subset.txt`). Seconds per pair are one process's time (the 45-pair runs used "
-          "`--jobs 2`); pyFM computes its own eigen-decomposition (no cache), and three of its pairs ran beside other jobs."]
+          "`--jobs 2`); pyFM computes its own eigen-decomposition (no cache). The 5-landmark, non-isometric and pyFM runs "
+          "ran beside other runs (up to four processes on the two cores), so their seconds per pair are up to twice what "
+          "they would be alone: they are not speed figures."]
     for key in ("tosca_auto", "tosca_accurate", "tosca_thorough"):
         log = bench / f"{key}.log"
         if log.exists():

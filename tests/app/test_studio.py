@@ -320,7 +320,7 @@ def test_scripted_mode_exit_codes(tmp_path, capsys):
     assert "icskm-studio: error:" in capsys.readouterr().err
 
 
-def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path):
+def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path, monkeypatch):
     """Meshes over app.lod.LOD_MIN_TRIANGLES are drawn as a clustered copy while a camera moves."""
     from app.lod import LOD_MIN_TRIANGLES
     from icskm_core.mesh import write_off
@@ -365,6 +365,21 @@ def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path):
     np.testing.assert_allclose(px.error.point_data["error"], w._err_mesh["target"].point_data["error"][px.ids])
     w.view_target.iren.interactor.InvokeEvent("EndInteractionEvent")
     assert w._err_actor["target"].GetVisibility() and not px.actors["error"].GetVisibility()
+    # a run: with full frames over the budget its updates draw the stand-in, the full mesh comes back at the end
+    import app.window as window_module
+
+    for budget, coarse in ((1e9, False), (0.0, True)):
+        monkeypatch.setattr(window_module, "RUN_FRAME_BUDGET", budget)
+        w._run_lod(True)
+        assert px.actors["error"].GetVisibility() == coarse and w._err_actor["target"].GetVisibility() != coarse
+        q = np.random.default_rng(1).permutation(len(V))
+        s.set_result(q, q, 2, 1e-3)
+        np.testing.assert_allclose(px.error.point_data["error"], w._err_mesh["target"].point_data["error"][px.ids])
+        w.set_colour_mode("texture")  # the mode can change mid-run: the stand-in follows
+        assert px.actors["texture"].GetVisibility() == coarse and not px.actors["error"].GetVisibility()
+        w.set_colour_mode("error")
+        w._run_lod(False)
+        assert w._err_actor["target"].GetVisibility() and not px.actors["error"].GetVisibility()
     w.close()
 
 

@@ -88,7 +88,9 @@ class Options:
     restarts : int
         Runs of the iterations with seeds ``seed``, ``seed + 1``, ...: from
         the initial map, then (automatic init) from its runner-up starts and
-        from fresh automatic inits with those seeds; among the runs whose
+        from fresh automatic inits with those seeds (after a landmark start,
+        fresh automatic inits, the landmarks kept in the samples; a given
+        map starts every run); among the runs whose
         dense maps keep orientation, the one with the lowest
         :func:`~icskm_core.refine.pullback_residual` is kept (a mirror image
         can have the lower residual).

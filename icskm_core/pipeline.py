@@ -152,13 +152,15 @@ def match_iter(
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
     # restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
-    # with the next seeds (its probes are random too); other inits start each run the same way
+    # with the next seeds (its probes are random too); after a landmark start, fresh automatic inits too
+    # (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6);
+    # a warm start (a given map) starts each run the same way
     n_runs = options.restarts
     best = None  # (key, run, last state, maps)
     probe = _init.OrientationProbe(mesh_x, seed=options.seed) if n_runs > 1 else None
     for run, run_start in enumerate(start.runs(n_runs)):
         run_options = replace(options, seed=options.seed + run)
-        if run > len(start.alternatives) and isinstance(init, str) and init == "auto":
+        if run > len(start.alternatives) and isinstance(init, str) and init in ("auto", "landmarks"):
             t = time.perf_counter()
             run_start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=run_options.seed)
             run_start = replace(run_start, alternatives=())

@@ -106,7 +106,8 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
     o = replace(base, restarts=3)
     events = list(match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy)))
     names = [e.name for e in events if isinstance(e, Phase)]
-    assert names == ["init"] + ["restart", "candidate"] * 3 + ["select"]
+    # the landmarks' start first, then fresh automatic inits (the landmarks still in every sample)
+    assert names == ["init", "restart", "candidate"] + ["reinit", "restart", "candidate"] * 2 + ["select"]
     cands = [e.payload for e in events if isinstance(e, Phase) and e.name == "candidate"]
     scores = [c["score"] for c in cands]
     kept = events[-1].payload["run"]
@@ -116,8 +117,9 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
     assert res.init_info["kept_run"] == kept
     assert [r["seed"] for r in res.init_info["restarts"]] == [3, 4, 5]
     assert len(res.history) == 18 and [h["run"] for h in res.history[::6]] == [0, 1, 2]
-    # the kept run is the single run with its seed, and its maps are the result
-    single = match(X, Y, replace(base, seed=3 + kept), landmarks=lm, init="landmarks", spectra=(sx, sy))
+    # the kept run is the single run with its seed and start, and its maps are the result
+    single = match(X, Y, replace(base, seed=3 + kept), landmarks=lm, init="landmarks" if kept == 0 else "auto",
+                   spectra=(sx, sy))
     np.testing.assert_array_equal(res.p2p_xy, single.p2p_xy)
     np.testing.assert_array_equal(res.p2p_yx, single.p2p_yx)
     np.testing.assert_allclose(res.C, single.C)

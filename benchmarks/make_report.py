@@ -24,6 +24,7 @@ RUNS = [
     ("tosca_accurate", "ICSKM, `accurate` preset (automatic init)"),
     ("tosca_thorough", "ICSKM, `thorough` preset (automatic init)"),
     ("tosca_lm5_accurate", "ICSKM, `accurate` preset (5 ground-truth landmarks)"),
+    ("tosca_lm5_thorough", "ICSKM, `thorough` preset (5 ground-truth landmarks)"),
     ("tosca_pyfm", "pyFM ZoomOut (the same 5 landmarks)"),
     ("tosca_icp", "ICP baseline, `default` preset (automatic init)"),
     ("tosca_auto_subset", "ICSKM `default` (automatic init), 7-pair subset"),
@@ -193,30 +194,40 @@ def main() -> None:
                   + "Both start from a functional map fitted to landmark descriptors (ours: geodesic-distance "
                      "functions of the landmarks, `init.landmark_fmap`; pyFM: WKS and landmark descriptors).", ""]
 
-    full_lm, full_pf = summaries.get("tosca_lm5_accurate"), summaries.get("tosca_pyfm")
-    if full_lm and full_pf:
+    full_pf = summaries.get("tosca_pyfm")
+    ours = [(k, p_) for k, p_ in (("tosca_lm5_accurate", "accurate"), ("tosca_lm5_thorough", "thorough"))
+            if k in summaries and summaries[k]["pairs"] == (full_pf or {}).get("pairs")]
+    if ours and full_pf:
         # the 45-pair comparison from the same 5 landmarks, pooled and per class
-        a_, b_ = full_lm["pooled"], full_pf["pooled"]
+        b_ = full_pf["pooled"]
         fig = lambda s_: " / ".join(f"{s_[f'within_{t:g}']:.1f}" for t in T)  # noqa: E731
-        theirs = [f"{t:g}" for t in T if b_[f"within_{t:g}"] > a_[f"within_{t:g}"]]
-        L += [f"From the same 5 ground-truth landmarks on all {full_pf['pairs']} pairs, ICSKM `accurate` scores {fig(a_)} and "
-              f"pyFM ZoomOut {fig(b_)} within 0.025 / 0.05 / 0.1 / 0.15: "
-              + ("ICSKM is ahead at every threshold." if not theirs else f"**pyFM is ahead at {', '.join(theirs)}**.")]
+        parts = []
+        for k, preset in ours:
+            a_ = summaries[k]["pooled"]
+            theirs = [f"{t:g}" for t in T if b_[f"within_{t:g}"] > a_[f"within_{t:g}"]]
+            parts.append(f"ICSKM `{preset}` scores {fig(a_)} ("
+                         + ("ahead of pyFM at every threshold" if not theirs else f"**pyFM ahead at {', '.join(theirs)}**")
+                         + ")")
+        L += [f"From the same 5 ground-truth landmarks on all {full_pf['pairs']} pairs, " + "; ".join(parts)
+              + f"; pyFM ZoomOut scores {fig(b_)} within 0.025 / 0.05 / 0.1 / 0.15. `thorough` from landmarks runs the "
+              "iterations from the landmarks' start, then twice from fresh automatic inits with the landmarks in every "
+              "sample, and keeps a run by orientation, then pullback residual."]
         by_class = {}
         for n in sorted(p_.name for p_ in (bench / "tosca_pyfm" / "pairs").glob("*.json")):
-            f_lm = bench / "tosca_lm5_accurate" / "pairs" / n
-            if not f_lm.exists():
+            files = [(k, bench / k / "pairs" / n) for k, _ in ours] + [("pyfm", bench / "tosca_pyfm" / "pairs" / n)]
+            if not all(f_.exists() for _, f_ in files):
                 continue
             c = "".join(ch for ch in n.split("_to_")[0] if not ch.isdigit())
-            for k, f_ in (("icskm", f_lm), ("pyfm", bench / "tosca_pyfm" / "pairs" / n)):
+            for k, f_ in files:
                 by_class.setdefault(c, {}).setdefault(k, []).append(np.asarray(json.loads(f_.read_text())["errors"]))
         if by_class:
-            L += ["", "Per class, % within 0.025 / 0.05 / 0.1 (ICSKM `accurate` | pyFM ZoomOut):", "",
-                  "| class | pairs | ICSKM | pyFM |", "|---|---|---|---|"]
+            names = [f"ICSKM `{preset}`" for _, preset in ours] + ["pyFM"]
+            L += ["", f"Per class, % within 0.025 / 0.05 / 0.1 ({' | '.join(names)}):", "",
+                  "| class | pairs | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
             for c, d_ in sorted(by_class.items()):
-                e_i, e_p = np.concatenate(d_["icskm"]), np.concatenate(d_["pyfm"])
                 f3 = lambda e: " / ".join(f"{100 * np.mean(e <= t):.1f}" for t in T[:3])  # noqa: E731
-                L.append(f"| {c} | {len(d_['icskm'])} | {f3(e_i)} | {f3(e_p)} |")
+                cols = [f3(np.concatenate(d_[k])) for k, _ in ours] + [f3(np.concatenate(d_["pyfm"]))]
+                L.append(f"| {c} | {len(d_['pyfm'])} | " + " | ".join(cols) + " |")
         secs = full_pf["seconds_per_phase"].get("match", 0.0) / max(1, full_pf["pairs"])
         L += ["", f"pyFM's match took {secs:.0f} s per pair on average (one BLAS thread, `OPENBLAS_NUM_THREADS=1`, two "
               "pairs at a time beside other jobs: not a speed figure).", ""]

@@ -16,6 +16,7 @@ mkdir -p "$OUT"
 /usr/bin/time -v $ICSKM bench "$DATA/tosca" --preset accurate --jobs 2 -o "$OUT/tosca_accurate" 2> >(tee "$OUT/tosca_accurate.log" >&2)
 /usr/bin/time -v $ICSKM bench "$DATA/tosca" --preset thorough --jobs 2 -o "$OUT/tosca_thorough" 2> >(tee "$OUT/tosca_thorough.log" >&2)
 $ICSKM bench "$DATA/tosca" --init landmarks:5 --preset accurate --jobs 2 -o "$OUT/tosca_lm5_accurate"
+$ICSKM bench "$DATA/tosca" --init landmarks:5 --preset thorough --jobs 2 -o "$OUT/tosca_lm5_thorough"
 OPENBLAS_NUM_THREADS=1 $ICSKM bench "$DATA/tosca" --init landmarks:5 --method pyfm-zoomout --jobs 2 -o "$OUT/tosca_pyfm"
 $ICSKM bench "$DATA/tosca" --method icp --jobs 2 -o "$OUT/tosca_icp"
 $ICSKM bench "$DATA/scape" --jobs 2 -o "$OUT/scape_auto"

@@ -64,3 +64,20 @@ def test_thorough_restarts_on_scape_humans(data, src, tgt):
     assert kept["pullback_residual"] == min(r["pullback_residual"] for r in runs if r["orientation"] >= 0.5)
     s = _score(X, Y, res.p2p_xy)
     assert s["within_0.05"] >= 85, (s, runs)
+
+
+def test_thorough_from_landmarks_escapes_a_mirrored_landmark_start(data):
+    """centaur5 -> centaur2 from the benchmark's 5 random landmarks: the landmarks' start ends with a
+    weak orientation (accurate: 86.7 % within 0.05); a fresh automatic init, the landmarks kept in
+    every sample, keeps orientation better and is kept (96.8)."""
+    from icskm_core.bench import Dataset, PairJob, _ground_truth, _stable
+
+    job = PairJob(root=str(data / "tosca"), source="centaur5", target="centaur2", init="landmarks:5")
+    ds = Dataset.open(job.root)
+    X, Y = read_mesh(ds.mesh_path(job.source)), read_mesh(ds.mesh_path(job.target))
+    _, _, pairs, _ = _ground_truth(job, ds, X, Y, np.random.default_rng([job.seed, _stable(job.key)]))
+    res = match(X, Y, PRESETS["thorough"], landmarks=pairs, init="landmarks")
+    runs = res.init_info["restarts"]
+    assert res.init_info["kept_run"] > 0, runs  # not the landmarks' own run
+    s = _score(X, Y, res.p2p_xy)
+    assert s["within_0.05"] >= 93, (s, runs)

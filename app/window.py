@@ -142,6 +142,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._run_status = ""
         self.evaluation = None  # the protocol's figures for the last run's final map, when the truth is known
         self.evaluate_runs = True
+        self.run_stand_in = None  # the last run's updates drew the target's stand-in: why (full frame ms) and its size
         self.setWindowTitle("ICSKM Studio")
         self.resize(1500, 850)
         self.setAcceptDrops(True)
@@ -538,12 +539,14 @@ class StudioWindow(QtWidgets.QMainWindow):
         if not on:
             self._set_lod(False, "run")
             return
+        self.run_stand_in = None
         if "target" not in self._proxy or self._lod_reasons:
             return
         t = time.perf_counter()
         self.view_target.render()
         full_frame = time.perf_counter() - t
         if full_frame > RUN_FRAME_BUDGET:
+            self.run_stand_in = {"full_frame_ms": 1000 * full_frame, "triangles": self._proxy["target"].n_triangles}
             log.info("a full frame of the target took %.0f ms: the run's updates draw its %d-triangle stand-in",
                      1000 * full_frame, self._proxy["target"].n_triangles)
             self._set_lod(True, "run")

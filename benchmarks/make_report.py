@@ -209,9 +209,10 @@ def main() -> None:
                          + ("ahead of pyFM at every threshold" if not theirs else f"**pyFM ahead at {', '.join(theirs)}**")
                          + ")")
         L += [f"From the same 5 ground-truth landmarks on all {full_pf['pairs']} pairs, " + "; ".join(parts)
-              + f"; pyFM ZoomOut scores {fig(b_)} within 0.025 / 0.05 / 0.1 / 0.15. `thorough` from landmarks runs the "
-              "iterations from the landmarks' start, then twice from fresh automatic inits with the landmarks in every "
-              "sample, and keeps a run by orientation, then pullback residual."]
+              + f"; pyFM ZoomOut scores {fig(b_)} within 0.025 / 0.05 / 0.1 / 0.15."
+              + (" `thorough` from landmarks runs the iterations from the landmarks' start, then twice from fresh "
+                 "automatic inits with the landmarks in every sample, and keeps a run by orientation, then pullback "
+                 "residual." if any(p_ == "thorough" for _, p_ in ours) else "")]
         by_class = {}
         for n in sorted(p_.name for p_ in (bench / "tosca_pyfm" / "pairs").glob("*.json")):
             files = [(k, bench / k / "pairs" / n) for k, _ in ours] + [("pyfm", bench / "tosca_pyfm" / "pairs" / n)]
@@ -363,7 +364,11 @@ def main() -> None:
                  f"block {'met' if t['max_gui_block_ms'] < 100 else '**not met**'}, update "
                  f"{'met' if t['max_update_ms'] < 50 else '**not met**'}.")
               + " The views are drawn by Mesa's software rasteriser (llvmpipe) under Xvfb (no GPU on this machine), "
-              "with multisampling off (the studio turns it off on a software renderer)."]
+              "with multisampling off (the studio turns it off on a software renderer)."
+              + (f" A full frame of the target took {t['run_stand_in']['full_frame_ms']:.0f} ms at the start of the run, "
+                 f"over the studio's 15 ms budget, so the updates drew david12's stand-in of "
+                 f"{t['run_stand_in']['triangles']} triangles (`app.lod`; the full mesh returns when the run ends): "
+                 "the figures are those of the stand-in." if t.get("run_stand_in") else "")]
         stalls = t.get("longest_stalls") or []
         if stalls:
             L.append("The longest stalls of the GUI thread, and the per-iteration updates inside them: " + "; ".join(

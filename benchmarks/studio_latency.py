@@ -73,6 +73,7 @@ def main() -> None:
            "p99_gui_block_ms": 1000 * (sorted(gaps)[int(0.99 * (len(gaps) - 1))] - 0.010) if gaps else None,
            "updates": len(upd), "max_update_ms": 1000 * max(upd) if upd else None,
            "median_update_ms": 1000 * sorted(upd)[len(upd) // 2] if upd else None, "last_error": w.last_error,
+           "run_stand_in": w.run_stand_in,
            "longest_stalls": stalls}
     print(f"studio david0 -> david12, {iters} iterations, {wall:.0f} s: GUI thread blocked at most "
           f"{res['max_gui_block_ms']:.0f} ms (99th percentile {res['p99_gui_block_ms']:.0f} ms); "

@@ -371,6 +371,7 @@ def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path, monkeypatch):
     for budget, coarse in ((1e9, False), (0.0, True)):
         monkeypatch.setattr(window_module, "RUN_FRAME_BUDGET", budget)
         w._run_lod(True)
+        assert (w.run_stand_in is not None) == coarse
         assert px.actors["error"].GetVisibility() == coarse and w._err_actor["target"].GetVisibility() != coarse
         q = np.random.default_rng(1).permutation(len(V))
         s.set_result(q, q, 2, 1e-3)

@@ -260,7 +260,8 @@ def _cmd_bench(a) -> int:
     pub_dir = Path(a.published) if a.published else ds.root.parent / "published" / "blended" / ds.root.name
     if pub_dir.is_dir():
         published = B.published_errors(pub_dir, pairs) or None
-    label = a.label or f"{a.method} ({a.init}, preset {a.preset})"
+    # ICSKM's presets do not apply to the peer method
+    label = a.label or (f"{a.method} ({a.init})" if a.method == "pyfm-zoomout" else f"{a.method} ({a.init}, preset {a.preset})")
     summary = B.write_outputs(results, a.output, label=label, published=published, plot=not a.no_plot)
     p = summary["pooled"]
     print(f"{label}: {summary['pairs']} pairs, {summary['points']} points, mean error {p['mean']:.4f}")

@@ -165,10 +165,10 @@ class LandmarkDrag:
         self.row = self.vertex = None
         if self._marker_actor is not None:
             self._marker_actor.SetVisibility(False)
-        if dragged:
-            self._ended()
         if not dragged:
             self._clicked(row)
-        elif vertex is not None:
-            self._moved(row, vertex)
+        else:
+            self._ended()
+            if vertex is not None:
+                self._moved(row, vertex)
         self.view.render()

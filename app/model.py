@@ -50,6 +50,10 @@ class Landmarks:
     def name(self, i: int) -> str:
         return self.names[i] if i < len(self.names) and self.names[i] else f"#{i + 1}"
 
+    def on(self, side: str) -> tuple:
+        """The picks on one side ("source" or "target")."""
+        return self.source if side == "source" else self.target
+
 
 @dataclass
 class Frame:
@@ -137,7 +141,7 @@ class Session:
     def move(self, side: str, index: int, vertex: int) -> None:
         """Re-pick landmark ``index`` on one side."""
         lm = self.landmarks
-        seq = list(lm.source if side == "source" else lm.target)
+        seq = list(lm.on(side))
         seq[index] = int(vertex)
         self._set_landmarks(Landmarks(tuple(seq), lm.target, lm.names) if side == "source" else Landmarks(lm.source, tuple(seq), lm.names))
 

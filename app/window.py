@@ -375,7 +375,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         row = self._selected_row()
         try:
             if repick.isChecked() and row is not None:
-                picks = self.session.landmarks.source if side == "source" else self.session.landmarks.target
+                picks = self.session.landmarks.on(side)
                 if row >= len(picks):
                     raise InputError(f"landmark {row + 1} has no {side} vertex to move")
                 self.session.move(side, row, v)
@@ -396,14 +396,14 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def _landmark_positions(self, side: str) -> np.ndarray:
         mesh = getattr(self.session, side)
-        picks = self.session.landmarks.source if side == "source" else self.session.landmarks.target
+        picks = self.session.landmarks.on(side)
         if mesh is None or not picks:
             return np.zeros((0, 3))
         return np.asarray(mesh.V)[list(picks)]
 
     def _drag_moved(self, side: str, row: int, vertex: int):
         """A landmark dragged along the surface (app.drag) lands on a vertex: one undoable move."""
-        picks = self.session.landmarks.source if side == "source" else self.session.landmarks.target
+        picks = self.session.landmarks.on(side)
         if picks[row] != vertex:
             self.session.move(side, row, vertex)
         self.table.selectRow(row)

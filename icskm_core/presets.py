@@ -23,8 +23,10 @@
     to back fits the kernels about as well as the true map), else from a
     fresh automatic init with the next seed (its random probes decide, on
     dog1 -> dog0, whether the map folds the tail onto a leg).
-    Among the runs that keep orientation, the one with the lowest pullback
-    residual is kept.  About 1.7x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
+    From landmarks, the runs after the first start from fresh automatic
+    inits, the landmarks kept in every sample (5 landmarks can leave a map
+    mirrored).  Among the runs that keep orientation, the one with the lowest
+    pullback residual is kept.  About 1.7x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
 """
 
 from __future__ import annotations

@@ -40,6 +40,14 @@ LARGE_MESH = 100_000
 RUN_FRAME_BUDGET = 0.015
 
 
+def source_texture(mesh) -> np.ndarray:
+    """The source's per-vertex RGB (uint8): the file's own vertex colours (COFF,
+    PLY ``red/green/blue``) when it has them, else :func:`position_colours`."""
+    if getattr(mesh, "colors", None) is not None:
+        return (255 * np.asarray(mesh.colors)).round().astype(np.uint8)
+    return position_colours(mesh.V)
+
+
 def position_colours(V: np.ndarray) -> np.ndarray:
     """Per-vertex RGB (uint8) from normalised positions, banded along the height
     so that sliding shows: the studio's 'texture'."""
@@ -572,7 +580,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         view.clear_actors()
         poly = _display_poly(mesh)
         if side == "source":
-            self._source_rgb = position_colours(mesh.V)  # the texture every update pulls back
+            self._source_rgb = source_texture(mesh)  # the texture every update pulls back
             poly.point_data["rgb"] = self._source_rgb
         else:
             poly.point_data["rgb"] = np.full((mesh.n_vertices, 3), 200, np.uint8)
@@ -602,9 +610,8 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def _texture(self) -> np.ndarray:
         """The source's per-vertex texture (computed once per source mesh)."""
-        V = self.session.source.V
-        if len(self._source_rgb) != len(V):
-            self._source_rgb = position_colours(V)
+        if len(self._source_rgb) != self.session.source.n_vertices:
+            self._source_rgb = source_texture(self.session.source)
         return self._source_rgb
 
     def _error_title(self, side):

@@ -35,7 +35,7 @@ from .io import atomic_write_text, read_pid
 log = logging.getLogger(__name__)
 
 __all__ = [
-    "Dataset", "PairJob", "run_pair", "run_bench", "write_outputs",
+    "Dataset", "PairJob", "run_pair", "run_pair_safely", "failed_result", "run_bench", "write_outputs",
     "published_errors", "read_sym_info", "parse_init",
 ]
 
@@ -96,8 +96,6 @@ class Dataset:
             out.append((parts[0], parts[1]))
         if not out:
             raise InputError("the pairs file lists no pairs", path)
-        for s, t in out:  # fail before any work
-            self.mesh_path(s), self.mesh_path(t)
         return out
 
 
@@ -381,12 +379,36 @@ def run_bench(jobs: list[PairJob], out_dir, *, n_jobs: int = 1, dask_address: st
     if todo:
         log.info("%d pairs to run, %d already done", len(todo), len(jobs) - len(todo))
     for r in _execute(todo, n_jobs, dask_address):
-        atomic_write_text(result_path(out_dir, _job_of(r, todo)), json.dumps(r) + "\n")
+        if "failed" not in r:  # a failed pair is not stored: a re-run tries it again
+            atomic_write_text(result_path(out_dir, _job_of(r, todo)), json.dumps(r) + "\n")
         yield r
 
 
 def _job_of(result: dict, jobs: list[PairJob]) -> PairJob:
     return next(j for j in jobs if j.key == result["key"])
+
+
+def failed_result(job: PairJob, exc: BaseException) -> dict:
+    """The row of a pair that could not be run: its key and the reason, in one line.
+
+    A user error (an unreadable mesh, no ground truth) keeps its message; any
+    other exception is named by its type too, and logged with its traceback.
+    """
+    if isinstance(exc, InputError):
+        reason = str(exc)
+    else:
+        reason = f"{type(exc).__name__}: {exc}".strip().splitlines()[0]
+        log.error("%s failed", job.key, exc_info=(type(exc), exc, exc.__traceback__))
+    return {"key": job.key, "source": job.source, "target": job.target, "failed": reason,
+            "params": job.params(), "params_hash": job.params_hash()}
+
+
+def run_pair_safely(job: PairJob) -> dict:
+    """:func:`run_pair`, with any failure returned as :func:`failed_result` (the workers run this)."""
+    try:
+        return run_pair(job)
+    except Exception as exc:  # one pair's failure must not end a batch of hundreds; it becomes a row
+        return failed_result(job, exc)
 
 
 def _init_worker():
@@ -405,22 +427,29 @@ def _execute(jobs: list[PairJob], n_jobs: int, dask_address: str | None) -> Iter
         from distributed import Client, as_completed
 
         with Client(dask_address, timeout="20s") as client:
-            futures = client.map(run_pair, jobs, pure=False)
+            futures = client.map(run_pair_safely, jobs, pure=False)
+            job_of = dict(zip(futures, jobs))
             for fut in as_completed(futures):
-                yield fut.result()
+                try:
+                    yield fut.result()
+                except Exception as exc:  # a worker lost, or the result could not travel back
+                    yield failed_result(job_of[fut], exc)
         return
     if n_jobs <= 1:
         for j in jobs:
-            yield run_pair(j)
+            yield run_pair_safely(j)
         return
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     ctx = mp.get_context("spawn")  # fork under BLAS threads is unsafe
     with ProcessPoolExecutor(n_jobs, mp_context=ctx, initializer=_init_worker) as pool:
-        futs = [pool.submit(run_pair, j) for j in jobs]
+        futs = {pool.submit(run_pair_safely, j): j for j in jobs}
         for f in as_completed(futs):
-            yield f.result()
+            try:
+                yield f.result()
+            except Exception as exc:  # the worker process died (out of memory, a crash in native code)
+                yield failed_result(futs[f], exc)
 
 
 # ---------------------------------------------------------------- published results
@@ -469,20 +498,26 @@ def write_outputs(results: list[dict], out_dir, *, label: str, published: dict[s
                   plot: bool = True) -> dict:
     """Write ``per_pair.csv``, ``curve.csv``, ``summary.json`` and ``curve.png``.
 
+    Failed pairs (:func:`failed_result`) are rows of ``per_pair.csv`` with
+    status ``failed`` and their reason, and are listed in the summary's
+    ``failed``; the curve and the pooled figures count the others.
     Returns the summary.
     """
     out_dir = Path(out_dir)
-    results = sorted(results, key=lambda r: r["key"])
+    failed = sorted((r for r in results if "failed" in r), key=lambda r: r["key"])
+    results = sorted((r for r in results if "failed" not in r), key=lambda r: r["key"])
     phases = sorted({k for r in results for k in r["timings"]})
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["source", "target", "n_source", "n_target", "mean"] + [f"within_{t:g}" for t in THRESHOLDS]
-               + [f"seconds_{p}" for p in phases])
+    w.writerow(["source", "target", "status", "n_source", "n_target", "mean"] + [f"within_{t:g}" for t in THRESHOLDS]
+               + [f"seconds_{p}" for p in phases] + ["reason"])
     for r in results:
         s = r["summary"]
-        w.writerow([r["source"], r["target"], r["n_source"], r["n_target"], f"{s['mean']:.5f}"]
+        w.writerow([r["source"], r["target"], "ok", r["n_source"], r["n_target"], f"{s['mean']:.5f}"]
                    + [f"{s[f'within_{t:g}']:.2f}" for t in THRESHOLDS]
-                   + [f"{r['timings'].get(p, 0.0):.2f}" for p in phases])
+                   + [f"{r['timings'].get(p, 0.0):.2f}" for p in phases] + [""])
+    for r in failed:
+        w.writerow([r["source"], r["target"], "failed"] + [""] * (3 + len(THRESHOLDS) + len(phases)) + [r["failed"]])
     atomic_write_text(out_dir / "per_pair.csv", buf.getvalue())
 
     err = pooled(results)
@@ -509,6 +544,7 @@ def write_outputs(results: list[dict], out_dir, *, label: str, published: dict[s
         "vertices": {r["key"]: [r["n_source"], r["n_target"]] for r in results},
         "params": results[0]["params"] if results else {},
         "published_blended": pub_summary,
+        "failed": [{"key": r["key"], "reason": r["failed"]} for r in failed],
     }
     if any("flipped" in r for r in results):
         summary["flipped_pairs"] = sorted(r["key"] for r in results if r.get("flipped"))

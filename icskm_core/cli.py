@@ -248,14 +248,20 @@ def _cmd_bench(a) -> int:
                       seed=a.seed, geodesic=a.geodesic, cache=not a.no_cache, allow_symmetry=a.allow_symmetry)
             for s, t in pairs]
     results = []
+    n_failed = 0
     t0 = time.perf_counter()
     for r in B.run_bench(jobs, a.output, n_jobs=a.jobs, dask_address=a.dask):
         results.append(r)
+        n_failed += "failed" in r
         if not a.quiet:
-            s = r["summary"]
             n, el = len(results), time.perf_counter() - t0
-            sys.stderr.write(f"[{n}/{len(jobs)}] {r['key']}: {s['within_0.025']:.1f} / {s['within_0.05']:.1f} / "
-                             f"{s['within_0.1']:.1f} % within 0.025/0.05/0.1 ({r['timings']['total']:.0f}s; elapsed {el:.0f}s)\n")
+            count = f"[{n}/{len(jobs)}{f', {n_failed} failed' if n_failed else ''}]"
+            if "failed" in r:
+                sys.stderr.write(f"{count} {r['key']}: FAILED: {r['failed']} (elapsed {el:.0f}s)\n")
+            else:
+                s = r["summary"]
+                sys.stderr.write(f"{count} {r['key']}: {s['within_0.025']:.1f} / {s['within_0.05']:.1f} / "
+                                 f"{s['within_0.1']:.1f} % within 0.025/0.05/0.1 ({r['timings']['total']:.0f}s; elapsed {el:.0f}s)\n")
     published = None
     pub_dir = Path(a.published) if a.published else ds.root.parent / "published" / "blended" / ds.root.name
     if pub_dir.is_dir():
@@ -270,6 +276,10 @@ def _cmd_bench(a) -> int:
         q = summary["published_blended"]
         print(f"  Blended (published, same {q['pairs']} pairs): " + "  ".join(f"{t:g}: {q[f'within_{t:g}']:.1f}" for t in THRESHOLDS_CLI))
     print(f"wrote {a.output}/per_pair.csv, curve.csv, summary.json" + ("" if a.no_plot else ", curve.png"))
+    if n_failed:
+        sys.stderr.write(f"icskm: {n_failed} of {len(jobs)} pairs failed (listed in per_pair.csv and summary.json)\n")
+        if n_failed == len(jobs) or a.strict:
+            return 1
     return 0
 
 
@@ -421,6 +431,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also accept the mirrored truth, chosen once per pair (.sym.info for pid-half; "
                         "otherwise the target's computed intrinsic symmetry)")
     b.add_argument("--jobs", type=_positive_int, default=1, help="parallel local processes")
+    b.add_argument("--strict", action="store_true",
+                   help="exit 1 when any pair failed (default: only when every pair failed; failed pairs are rows "
+                        "of per_pair.csv and listed in summary.json either way)")
     b.add_argument("--dask", metavar="ADDRESS", help="submit pairs to this dask.distributed scheduler")
     b.add_argument("--published", metavar="DIR", help="published BenchResult files (default DATA_DIR/../published/blended/NAME)")
     b.add_argument("--label", help="name of our curve in the plot")

@@ -430,3 +430,16 @@ def test_drag_a_landmark_along_the_surface(window, qtbot):
     hit = drag.pick(w // 2, h // 2)
     assert hit is not None and np.linalg.norm(s.source.V - hit, axis=1).min() < 0.05 * np.ptp(s.source.V)
     assert [m for m, _ in drag._locators.values()] == [window._mesh["source"]]
+
+
+def test_a_source_with_vertex_colours_is_its_own_texture(window, qtbot, tmp_path):
+    """A COFF source (issue 18): its colours are shown, and a run carries them to the target."""
+    from tests.corpus.make_variants import write_variants
+
+    src = window.session.source
+    carries = write_variants(src.V, src.F, tmp_path)
+    assert window.load("source", tmp_path / "coff_bytes.off")
+    want = (255 * carries["coff_bytes.off"]["colors"]).round().astype(np.uint8)
+    np.testing.assert_array_equal(window._mesh["source"].point_data["rgb"], want)
+    _run(window, qtbot)
+    np.testing.assert_array_equal(window._mesh["target"].point_data["rgb"], want[window.session.p2p_yx])

@@ -114,21 +114,22 @@ def test_array_validation_messages():
 
 def test_fast_off_path_agrees_with_the_line_parser_and_steps_aside_for_odd_layouts(tmp_path):
     from icskm_core import mesh as M
+    from icskm_core import readers as R
     from icskm_core.errors import MeshError
     from icskm_core.shapes import icosphere
 
     V, F = icosphere(2)
     body = "".join(f"{x:.17g} {y:.17g} {z:.17g}\n" for x, y, z in V) + "".join(f"3 {a} {b} {c}\n" for a, b, c in F)
     text = f"OFF\n{len(V)} {len(F)} 0\n" + body
-    fast = M._parse_off_fast(text)
+    fast = R._parse_off_fast(text)
     assert fast is not None
-    slow = M._parse_off(f"OFF\n# a comment sends this to the line parser\n{len(V)} {len(F)} 0\n{body}".encode(), "x.off")
-    np.testing.assert_array_equal(fast[0], slow[0])
-    np.testing.assert_array_equal(fast[1], slow[1])
+    slow = R.parse_off(f"OFF\n# a comment sends this to the line parser\n{len(V)} {len(F)} 0\n{body}".encode(), "x.off")
+    np.testing.assert_array_equal(fast[0], slow.V)
+    np.testing.assert_array_equal(fast[1], slow.F)
     np.testing.assert_array_equal(fast[0], V)
     # same token count, wrong layout: a 4-value vertex line and a face missing an index
     bad = "OFF\n3 1 0\n0 0 0 9\n1 0 0\n0 1\n3 0 1 2\n"
-    assert M._parse_off_fast(bad) is None
+    assert R._parse_off_fast(bad) is None
     p = tmp_path / "bad.off"
     p.write_text(bad)
     with pytest.raises(MeshError, match="vertex 2"):

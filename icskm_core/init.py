@@ -9,12 +9,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .nn import nearest
+from .orientation import CONFIDENT, OrientationProbe, quantile_distance
 
 log = logging.getLogger(__name__)
 
 __all__ = ["from_landmarks", "landmark_fmap", "automatic", "automatic_start", "Start", "sign_candidates", "CONFIDENT"]
 
-CONFIDENT = 0.5  # an orientation score at or above this: the map clearly keeps orientation
 
 
 def from_landmarks(mesh_x, mesh_y, pairs: np.ndarray) -> np.ndarray:
@@ -40,7 +40,7 @@ def from_landmarks(mesh_x, mesh_y, pairs: np.ndarray) -> np.ndarray:
 
 
 def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int = 20, beta: float = 0.1,
-                  scales: tuple = (0.05, 0.1, 0.2, 0.4)) -> np.ndarray:
+                  scales: tuple = (0.05, 0.1, 0.2, 0.4), distances: tuple | None = None) -> np.ndarray:
     """A functional map (k0, k0) from landmarks, for ``iterate(C_init=)``.
 
     Each landmark gives descriptor functions ``exp(-d^2 / 2 s^2)`` of the
@@ -50,18 +50,22 @@ def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int 
     ``(l_y,i - l_x,j)^2`` (weight ``beta``) that keeps it near-diagonal where
     the descriptors say little.  Coarse and smooth where trilateration
     (:func:`from_landmarks`) is sharp and brittle; the pipeline starts from
-    it (the 5-landmark rows of ``BENCHMARKS.md``).
+    it (the 5-landmark rows of ``BENCHMARKS.md``).  ``distances``: the
+    landmarks' distance fields ``(D_x, D_y)`` when already computed
+    (:class:`~icskm_core.anchors.Anchors`).
     """
-    from .geodesic import DistanceSolver
     from .icskm import solve_C
 
     pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
     if len(pairs) < 3:
         raise ValueError(f"landmark initialisation needs at least 3 pairs, got {len(pairs)}")
     k0 = min(k0, spec_x.k, spec_y.k)
-    dx, dy = DistanceSolver(mesh_x.V, mesh_x.F), DistanceSolver(mesh_y.V, mesh_y.F)
-    Dx = np.maximum(np.stack([dx.from_vertex(i) for i in pairs[:, 0]], 1), 0) / np.sqrt(mesh_x.area)
-    Dy = np.maximum(np.stack([dy.from_vertex(j) for j in pairs[:, 1]], 1), 0) / np.sqrt(mesh_y.area)
+    if distances is None:
+        from .anchors import landmark_anchors
+
+        a = landmark_anchors(mesh_x, mesh_y, pairs)
+        distances = (a.D_x, a.D_y)
+    Dx, Dy = distances
     Fx = np.concatenate([np.exp(-Dx**2 / (2 * s * s)) for s in scales], 1)
     Fy = np.concatenate([np.exp(-Dy**2 / (2 * s * s)) for s in scales], 1)
     A = spec_x.evecs[:, :k0].T @ (spec_x.mass[:, None] * Fx)  # (k0, q) descriptor coefficients on X
@@ -72,17 +76,6 @@ def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int 
     W2 = (ly[:, None] - lx[None, :]) ** 2 / max(float(lx[-1]), 1e-12) ** 2
     # the pulled-back descriptors' coefficients are C^T B: solve B^T C ~ A^T column by column
     return solve_C(B @ B.T, B @ A.T, W2, beta)
-
-
-def _quantile_distance(f: np.ndarray, mass: np.ndarray, g: np.ndarray, mass_g: np.ndarray, q: np.ndarray) -> float:
-    """L1 distance between the area-weighted quantile functions of f and g."""
-    def quant(v, w):
-        o = np.argsort(v)
-        c = np.cumsum(w[o])
-        c /= c[-1]
-        return np.interp(q, c, v[o])
-
-    return float(np.abs(quant(f, mass) - quant(g, mass_g)).mean())
 
 
 def sign_candidates(spec_x, spec_y, k0: int = 6, *, ambiguity: float = 0.6, max_free: int = 6) -> list[np.ndarray]:
@@ -105,8 +98,8 @@ def sign_candidates(spec_x, spec_y, k0: int = 6, *, ambiguity: float = 0.6, max_
     scores = []
     for i in range(1, k0 + 1):
         f, g = spec_x.evecs[:, i], spec_y.evecs[:, i]
-        dp = _quantile_distance(f, spec_x.mass, g, spec_y.mass, q)
-        dm = _quantile_distance(f, spec_x.mass, -g, spec_y.mass, q)
+        dp = quantile_distance(f, spec_x.mass, g, spec_y.mass, q)
+        dm = quantile_distance(f, spec_x.mass, -g, spec_y.mass, q)
         ratio = min(dp, dm) / max(dp, dm, 1e-12)
         scores.append(ratio)
         fixed.append(1.0 if dp <= dm else -1.0)
@@ -122,73 +115,6 @@ def sign_candidates(spec_x, spec_y, k0: int = 6, *, ambiguity: float = 0.6, max_
         out.append(d)
     log.debug("sign candidates: ratios=%s free=%s -> %d candidates", np.round(scores, 2), free, len(out))
     return out
-
-
-def _tangent_frames(N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit tangent vectors per normal, (n, 3) each."""
-    a = np.where(np.abs(N[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
-    e1 = np.cross(N, a)
-    with np.errstate(invalid="ignore", divide="ignore"):  # a zero normal gives NaN: callers skip it
-        e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, np.cross(N, e1)
-
-
-class OrientationProbe:
-    """How well a map preserves orientation, robust to a noisy map.
-
-    At ``n_centres`` evenly spread source vertices the map's Jacobian is
-    fitted by least squares over the vertices within ``radius`` (in units of
-    sqrt(area)), between tangent planes of source and target; the score is
-    the mean sign of its determinant: +1 for an orientation-preserving map,
-    -1 for its mirror image.  Triangle-by-triangle tests are dominated by
-    the noise of a coarse map; a neighbourhood fit is not.
-
-    Only the vertices in :attr:`rows` need their images.
-    """
-
-    def __init__(self, mesh_x, *, n_centres: int = 200, radius: float = 0.04, per_centre: int = 24, seed: int = 0):
-        from scipy.spatial import cKDTree
-
-        from .geodesic import farthest_point_sampling
-
-        rng = np.random.default_rng(seed)
-        Vx = np.asarray(mesh_x.V) / np.sqrt(mesh_x.area)
-        F = np.asarray(mesh_x.F)
-        edge = float(np.median(np.linalg.norm(Vx[F[:, 0]] - Vx[F[:, 1]], axis=1)))
-        radius = max(radius, 2.5 * edge)  # coarse meshes: enough neighbours for a fit
-        ok = np.flatnonzero(np.linalg.norm(np.asarray(mesh_x.vertex_normals), axis=1) > 0.5)  # on the surface
-        centres = ok[farthest_point_sampling(Vx[ok], n_centres)]
-        tree = cKDTree(Vx[ok])
-        nbrs = []
-        for c, nb in zip(centres, tree.query_ball_point(Vx[centres], radius)):
-            nb = np.asarray([j for j in ok[nb] if j != c], np.int64)
-            if len(nb) > per_centre:
-                nb = rng.choice(nb, per_centre, replace=False)
-            nbrs.append(nb)
-        keep = [i for i, nb in enumerate(nbrs) if len(nb) >= 4]
-        self.centres = centres[keep]
-        self.nbrs = [nbrs[i] for i in keep]
-        self.rows = np.unique(np.concatenate([self.centres] + self.nbrs))
-        e1, e2 = _tangent_frames(np.asarray(mesh_x.vertex_normals)[self.centres])
-        self._A = [np.stack([(Vx[nb] - Vx[c]) @ a, (Vx[nb] - Vx[c]) @ b], 1) for c, nb, a, b in zip(self.centres, self.nbrs, e1, e2)]
-
-    def score(self, mesh_y, image: np.ndarray) -> float:
-        """Mean sign of the Jacobian determinant; ``image[i]`` is the target vertex of ``rows[i]``."""
-        if len(self.centres) == 0:
-            return 0.0
-        lookup = dict(zip(self.rows.tolist(), np.asarray(image).tolist()))
-        Vy = np.asarray(mesh_y.V) / np.sqrt(mesh_y.area)
-        yc = np.array([lookup[c] for c in self.centres.tolist()])
-        f1, f2 = _tangent_frames(np.asarray(mesh_y.vertex_normals)[yc])
-        signs = []
-        for A, nb, y, a, b in zip(self._A, self.nbrs, yc, f1, f2):
-            d = Vy[[lookup[j] for j in nb.tolist()]] - Vy[y]
-            B = np.stack([d @ a, d @ b], 1)
-            if not np.all(np.isfinite(B)):
-                continue  # an image without a normal (off the surface the spectrum covers)
-            J = np.linalg.lstsq(A, B, rcond=None)[0]
-            signs.append(np.sign(np.linalg.det(J)))
-        return float(np.mean(signs)) if signs else 0.0
 
 
 def near_degenerate_pairs(evals_x: np.ndarray, evals_y: np.ndarray, tol: float = 0.12) -> list[int]:

@@ -25,7 +25,7 @@ from typing import Iterator, Union
 import numpy as np
 
 from .icskm import IterationState, Options, iterate, map_from_C
-from .init import OrientationProbe, _quantile_distance
+from .orientation import OrientationProbe, quantile_distance
 from .refine import bijective_refine_iter
 from .spectrum import Spectrum, compute_spectrum
 
@@ -48,7 +48,7 @@ def antisymmetric_candidates(spec: Spectrum, k0: int = 8, *, tol: float = 0.15, 
     for i in range(1, k0 + 1):
         f = spec.evecs[:, i]
         spread = float(np.ptp(f)) or 1.0
-        scores.append(_quantile_distance(f, spec.mass, -f, spec.mass, q) / spread)
+        scores.append(quantile_distance(f, spec.mass, -f, spec.mass, q) / spread)
     free = [i + 1 for i in np.argsort(scores)[:max_free] if scores[i] < tol]
     if not free:  # nothing looks antisymmetric: try the most likely few anyway
         free = [int(i) + 1 for i in np.argsort(scores)[:3]]

@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from icskm_core import read_mesh
-from icskm_core.init import OrientationProbe
+from icskm_core.orientation import OrientationProbe
 from icskm_core.symmetry import antisymmetric_candidates, symmetry_map
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]

@@ -2,7 +2,12 @@
 
 The events are what the window shows: ``("phase", text)``, ``("iteration",
 i, n, distortion, p2p_xy, p2p_yx, elapsed, distortion_map, error_map)``,
-``("evaluation", summary)``, ``("result", SymmetryResult)``.  This module
+``("evaluation", summary)``, ``("confidence", Confidence)``,
+``("result", SymmetryResult)``, and, from :class:`EngineProcess`,
+``("failed", EngineFailure)`` when the engine dies or raises: a failure is
+an event like any other, never an exception out of the relaying thread
+(superqt's worker swallows a ``RuntimeError`` from its generator without
+emitting ``finished``, which left the window busy for good).  This module
 imports neither Qt nor VTK.
 
 :class:`EngineProcess` runs such a generator in a separate process and
@@ -18,12 +23,13 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["frame_count", "frame_label", "match_events", "symmetry_events", "EngineProcess", "EngineDied"]
+__all__ = ["frame_count", "frame_label", "match_events", "symmetry_events", "EngineProcess", "EngineFailure"]
 
 
 def frame_count(opts) -> int:
@@ -94,6 +100,8 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
             last_map = r.p2p_xy
             yield ("iteration", after_runs + r.iteration, n_frames, last_distortion, r.p2p_xy,
                    r.p2p_yx, time.perf_counter() - t_run, *maps_of(r.p2p_yx, last_k))
+        elif ev.name == "confidence":
+            yield ("confidence", ev.payload)
         else:
             if ev.name == "spectrum":
                 spectra.append(ev.payload)
@@ -124,8 +132,58 @@ def symmetry_events(mesh):
             yield ("phase", f"symmetry {ev.name}: {ev.detail}")
 
 
-class EngineDied(RuntimeError):
-    """The engine process ended without saying why (killed, or crashed in native code)."""
+@dataclass(frozen=True)
+class EngineFailure:
+    """Why the engine ended a run early, as the window shows it.
+
+    Attributes
+    ----------
+    kind : {"died", "input", "raised"}
+        The process ended without a word (killed, out of memory, a crash in
+        native code); the input was refused (an :class:`~icskm_core.errors.InputError`);
+        any other exception in the engine.
+    message : str
+        What happened, in one sentence.
+    hint : str
+        What to try.
+    """
+
+    kind: str
+    message: str
+    hint: str
+
+    def text(self) -> str:
+        return f"{self.message}. {self.hint}"
+
+
+HINT_DIED = ("The system may have run out of memory: try fewer eigenfunctions (k), fewer samples, "
+             "or a smaller mesh; Run starts a new engine")
+HINT_RAISED = "The details are in the log; Run starts a new engine"
+
+
+def failure_of_exit(returncode: int | None) -> EngineFailure:
+    """The failure of a process that ended with ``returncode`` (negative: a signal)."""
+    import signal
+
+    if returncode is not None and returncode < 0:
+        try:
+            how = f"was killed by {signal.Signals(-returncode).name}"
+        except ValueError:
+            how = f"was killed by signal {-returncode}"
+    else:
+        how = f"stopped (exit code {returncode})"
+    return EngineFailure("died", f"the engine process {how} before the run ended", HINT_DIED)
+
+
+def failure_of_exception(exc: BaseException) -> EngineFailure:
+    from icskm_core.errors import InputError
+
+    if isinstance(exc, InputError):
+        return EngineFailure("input", str(exc), "Nothing was changed; fix the input and run again")
+    if isinstance(exc, MemoryError):
+        return EngineFailure("died", "the engine ran out of memory", HINT_DIED)
+    log.error("the engine raised %s: %s", type(exc).__name__, exc)
+    return EngineFailure("raised", f"the engine failed: {type(exc).__name__}: {exc}", HINT_RAISED)
 
 
 ENGINE_NICE = 5  # the engine's scheduling priority below the GUI's (``ICSKM_ENGINE_NICE`` overrides)
@@ -180,8 +238,10 @@ class EngineProcess:
     """``fn(*args)`` (a generator function of this module) run in a process of its own.
 
     Iterate over :meth:`events` (from a worker thread): it yields the
-    generator's events as they arrive, re-raises its exception, and ends
-    the process when closed early.  :meth:`stop` ends it from any thread.
+    generator's events as they arrive, ends with ``("failed", EngineFailure)``
+    when the generator raised or the process died, and ends the process
+    when closed early.  :meth:`stop` ends it from any thread; after it
+    :meth:`events` returns at once, without a failure.
 
     Its BLAS gets one thread fewer than the machine's cores
     (``ICSKM_ENGINE_THREADS`` overrides), so that the GUI thread always
@@ -215,21 +275,28 @@ class EngineProcess:
             while True:
                 try:
                     msg = pickle.load(self._proc.stdout)
-                except (EOFError, OSError, pickle.UnpicklingError):
+                except (EOFError, OSError, ValueError, pickle.UnpicklingError):
                     if self._stopped:
                         return  # cancelled: the events so far stand
-                    self._proc.wait(timeout=5)
-                    raise EngineDied(f"the engine process stopped (exit code {self._proc.returncode})") from None
+                    try:
+                        self._proc.wait(timeout=5)
+                    except Exception:  # noqa: BLE001 - still alive after its pipe broke: end it
+                        self._proc.kill()
+                    yield ("failed", failure_of_exit(self._proc.returncode))
+                    return
                 if msg[0] == "event":
                     yield msg[1]
                 elif msg[0] == "raised":
-                    raise msg[1]
+                    yield ("failed", failure_of_exception(msg[1]))
+                    return
                 else:
                     return
         finally:
             self.stop()
-            self._proc.wait(timeout=5)
-            self._proc.stdout.close()
+            try:
+                self._proc.wait(timeout=5)
+            finally:
+                self._proc.stdout.close()
 
     def stop(self) -> None:
         """End the process now (from any thread); :meth:`events` then returns."""

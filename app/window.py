@@ -38,6 +38,8 @@ LARGE_MESH = 100_000
 # seconds: a run's updates draw a large target's stand-in when one full frame takes longer (a GPU draws david
 # in 1-3 ms; Mesa's llvmpipe on the 2-core VM in about 27 ms, 45-65 ms per update with the colours)
 RUN_FRAME_BUDGET = 0.015
+#: seconds after Cancel within which the window is ready again, whatever the engine does
+CANCEL_WITHIN = 2.0
 
 
 def source_texture(mesh) -> np.ndarray:
@@ -139,6 +141,9 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.last_error = None
         self._worker = None
         self._engine = None  # the process the worker relays (app.engine)
+        self._running_match = True  # what the worker runs: a match (else the symmetry)
+        self.failure = None  # the last run's EngineFailure, if it failed
+        self.confidence = None  # the last run's Confidence
         self._mesh, self._err_mesh, self._actor, self._err_actor = {}, {}, {}, {}
         self._trees = {}
         self._proxy: dict[str, Proxy] = {}  # coarse stand-ins of large meshes while a camera moves (app.lod)
@@ -715,12 +720,26 @@ class StudioWindow(QtWidgets.QMainWindow):
     def _screenshot_dialog(self):
         path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Screenshot", "studio.png", "PNG (*.png)")
         if path:
-            self.screenshot(path)
+            try:
+                self.screenshot(path)
+            except InputError as exc:
+                self.show_error(str(exc))
 
     def export_frames(self, folder) -> int:
-        """Replay the stored iterations into ``folder/frame_NNN.png``; returns the count."""
+        """Replay the stored iterations into ``folder/frame_NNN.png``; returns the count (0 and a
+        message when the folder cannot be written: nothing half-written is left, each file is atomic)."""
         folder = Path(folder)
-        folder.mkdir(parents=True, exist_ok=True)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            return self._export_frames_to(folder)
+        except OSError as exc:
+            self.show_error(f"{folder}: cannot write here ({exc.strerror})")
+        except InputError as exc:
+            self.show_error(str(exc))
+        self._arm_replay()
+        return 0
+
+    def _export_frames_to(self, folder: Path) -> int:
         names = []
         for i in range(len(self.session.frames)):
             self.session.show_frame(i)
@@ -752,12 +771,18 @@ class StudioWindow(QtWidgets.QMainWindow):
             return
         path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export map", "map.txt")
         if path:
-            from icskm_core.io import write_map
+            self.export_map(path)
 
-            try:
-                write_map(path, self.session.p2p_xy)
-            except InputError as exc:
-                self.show_error(str(exc))
+    def export_map(self, path) -> bool:
+        """Write the map shown (atomic); a message, and False, when it cannot be written."""
+        from icskm_core.io import write_map
+
+        try:
+            write_map(path, self.session.p2p_xy)
+            return True
+        except InputError as exc:
+            self.show_error(str(exc))
+            return False
 
     # ------------------------------------------------------------- parameters
     def _sync_params_from(self, o: Options):
@@ -817,6 +842,9 @@ class StudioWindow(QtWidgets.QMainWindow):
         want_distortion = not s.ground_truth_known()
         want_geodesic = s.ground_truth_known() and self.evaluate_runs
         self.evaluation = None
+        self.confidence = None
+        self.failure = None
+        self._running_match = True
         self._distortion_range = None
 
         self._engine = EngineProcess(match_events, source, target, opts, pairs, init, want_distortion, want_geodesic)
@@ -842,10 +870,39 @@ class StudioWindow(QtWidgets.QMainWindow):
             if self._engine is not None:
                 self._engine.stop()  # the engine process ends now; the last map shown stays
             self.status.setText("cancelling...")
+            # the relay ends as soon as the killed process's pipe closes; should it not, the window
+            # does not wait for it: ready again within CANCEL_WITHIN seconds whatever the engine does
+            worker = self._worker
+            QtCore.QTimer.singleShot(int(1000 * CANCEL_WITHIN), lambda: self._abandon(worker))
+
+    def _abandon(self, worker):
+        """The worker a Cancel asked to stop has not finished: let it go, and be ready again."""
+        if self._worker is not worker:
+            return
+        log.warning("the engine's relay did not end within %.0f s of Cancel: abandoned", CANCEL_WITHIN)
+        for sig in (worker.yielded, worker.errored, worker.finished):
+            try:
+                sig.disconnect()
+            except (RuntimeError, TypeError):
+                pass
+        if self._engine is not None:
+            self._engine.stop()
+        self._on_run_finished() if self._running_match else self._on_symmetry_finished()
+
+    def _on_failure(self, failure) -> None:
+        """The engine died or raised (``("failed", EngineFailure)``): say what and what to try; the last map stays."""
+        self.failure = failure
+        self.show_error(failure.text())
 
     def _on_progress(self, item):
         if item[0] == "phase":
             self.status.setText(item[1] + "...")
+            return
+        if item[0] == "failed":
+            self._on_failure(item[1])
+            return
+        if item[0] == "confidence":
+            self.confidence = item[1]
             return
         if item[0] == "evaluation":
             self.evaluation = item[1]
@@ -872,14 +929,20 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def _on_run_finished(self):
         self._worker = None
+        self._engine = None
         self._run_lod(False)
         self._busy(False)
-        if self.last_error is None:
+        if self.failure is not None:
+            kept = "; the last map is kept" if self.session.frames else ""
+            self.status.setText(f"run failed: {self.failure.text()}{kept}")
+        elif self.last_error is None:
             n = len(self.session.frames)
             done = n and n == frame_count(self.session.options)
             text = self._run_status.split("  ETA")[0] + ("  done" if done else "  cancelled: last map kept")
             if self.evaluation is not None:
                 text += "\n" + self._evaluation_line()
+            if self.confidence is not None and done:
+                text += "\n" + self.confidence.line()
             self.status.setText(text if n else "stopped before the first iteration")
         self._arm_replay()
         self.run_finished.emit()
@@ -893,6 +956,8 @@ class StudioWindow(QtWidgets.QMainWindow):
             self.show_error("load a source mesh first")
             return
         self.last_error = None
+        self.failure = None
+        self._running_match = False
         self._busy(True)
         self.status.setText("symmetry: computing the spectrum...")
         mesh = s.source
@@ -907,6 +972,9 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._launch(work(), self._on_symmetry_progress, self._on_symmetry_finished)
 
     def _on_symmetry_progress(self, item):
+        if item[0] == "failed":
+            self._on_failure(item[1])
+            return
         if item[0] == "phase":
             self.status.setText(item[1])
         elif item[0] == "iteration":
@@ -946,6 +1014,7 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     def _on_symmetry_finished(self):
         self._worker = None
+        self._engine = None
         self._busy(False)
         self.symmetry_finished.emit()
 

@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from app.engine import ENGINE_NICE, EngineDied, EngineProcess, symmetry_events
+from app.engine import ENGINE_NICE, EngineProcess, failure_of_exit, symmetry_events
 from app.model import demo_paths
 from icskm_core import read_mesh
 
@@ -26,10 +26,11 @@ def test_engine_process_yields_the_cpu_to_the_gui(monkeypatch):
     assert engine._proc.poll() is not None  # closing the events ends the process
 
 
-def test_a_failure_in_the_engine_is_raised_in_the_caller():
+def test_a_failure_in_the_engine_is_the_last_event():
     engine = EngineProcess(symmetry_events, None)  # not a mesh: the generator raises in the child
-    with pytest.raises(AttributeError, match="NoneType"):
-        list(engine.events())
+    events = list(engine.events())
+    kind, failure = events[-1]
+    assert kind == "failed" and failure.kind == "raised" and "AttributeError" in failure.message
     assert engine._proc.poll() is not None
 
 
@@ -39,5 +40,20 @@ def test_a_killed_engine_is_reported(tmp_path):
     events = engine.events()
     next(events)
     engine._proc.kill()  # as if it crashed in native code
-    with pytest.raises(EngineDied, match="engine process stopped"):
-        list(events)
+    kind, failure = list(events)[-1]
+    assert kind == "failed" and failure.kind == "died" and "SIGKILL" in failure.message
+    assert "fewer eigenfunctions" in failure.text()
+
+
+def test_exit_codes_are_named():
+    assert "SIGKILL" in failure_of_exit(-9).message
+    assert "exit code 3" in failure_of_exit(3).message
+
+
+def test_a_stopped_engine_ends_without_a_failure():
+    mesh = read_mesh(demo_paths()[0])
+    engine = EngineProcess(symmetry_events, mesh)
+    events = engine.events()
+    next(events)
+    engine.stop()  # cancel
+    assert all(e[0] != "failed" for e in events)

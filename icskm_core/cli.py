@@ -172,6 +172,12 @@ def _cmd_match(a) -> int:
         atomic_write_text(a.report, json.dumps(rep, indent=1, default=_json_default) + "\n")
     if not a.quiet:
         sys.stderr.write(f"wrote {a.output} ({X.n_vertices} entries) in {res.timings['total']:.1f}s\n")
+    info = res.init_info.get("landmarks")
+    for msg in (info or {}).get("messages", []):
+        sys.stderr.write(f"icskm: warning: {a.landmarks}: {msg}\n")
+    conf = res.confidence
+    if conf is not None and (conf.low or not a.quiet):  # the last line; a low one even with --quiet
+        sys.stderr.write(("icskm: warning: " if conf.low else "") + conf.line() + "\n")
     return 0
 
 

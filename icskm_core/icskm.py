@@ -85,6 +85,15 @@ class Options:
         integrals over the surface however unevenly the mesh is sampled
         (TOSCA's cats: the vertex areas' coefficient of variation is 1.1).
         ``"area"`` needs ``mass_x`` in :func:`iterate`.
+    landmark_weight : float
+        Weight of the landmark features in every nearest-neighbour search
+        (:mod:`icskm_core.anchors`), relative to sqrt(k); 0 turns them off
+        (the landmarks are still pinned and kept in every sample).
+    landmark_width : float
+        Width ``s`` of the landmark features (sqrt(area) units).
+    landmark_rule : {"fixed", "count"}
+        ``s = landmark_width`` or ``landmark_width / sqrt(p)`` for ``p``
+        landmarks (:mod:`icskm_core.anchors`).
     restarts : int
         Runs of the iterations with seeds ``seed``, ``seed + 1``, ...: from
         the initial map, then (automatic init) from its runner-up starts and
@@ -97,6 +106,12 @@ class Options:
         The random probes and samples decide which local minimum a run ends
         in (a tail folded onto a leg in some runs, not in others); 1 = a
         single run (the paper).  Applied by
+        :func:`~icskm_core.pipeline.match_iter`.
+    max_runs : int
+        Adaptive effort: after the ``restarts`` runs, more runs (the same
+        kinds of start) are made while the best run's confidence
+        (:mod:`icskm_core.confidence`) is low, up to this many in all; 1 (or
+        at most ``restarts``) = none.  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
     polish : int
         Iterations of the bijective refinement run on the final maps
@@ -120,7 +135,11 @@ class Options:
     nn_points: int | None = None
     dense_nn: str = "exact"
     sampling: str = "uniform"
+    landmark_weight: float = 1.0
+    landmark_width: float = 0.1
+    landmark_rule: str = "fixed"
     restarts: int = 1
+    max_runs: int = 1
     polish: int = 0
     seed: int = 0
 
@@ -130,16 +149,22 @@ class Options:
             raise ValueError(f"method must be 'icskm' or 'icp', got {self.method!r}")
         if self.dense_nn not in ("exact", "ivf"):
             raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
+        if self.landmark_rule not in ("fixed", "count"):
+            raise ValueError(f"landmark_rule must be 'fixed' or 'count', got {self.landmark_rule!r}")
         if self.sampling not in SAMPLING:
             raise ValueError(f"sampling must be one of {SAMPLING}, got {self.sampling!r}")
         if self.nn_points is not None and (not isinstance(self.nn_points, (int, np.integer)) or self.nn_points < 10):
             raise ValueError(f"nn_points must be None or an integer >= 10, got {self.nn_points!r}")
-        for name, lo in (("k", 2), ("iters", 1), ("samples", 3), ("restarts", 1), ("polish", 0)):
+        for name, lo in (("k", 2), ("iters", 1), ("samples", 3), ("restarts", 1), ("max_runs", 1), ("polish", 0)):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or v < lo:
                 raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
         if not (np.isfinite(self.beta) and self.beta >= 0):
             raise ValueError(f"beta must be a non-negative number, got {self.beta!r}")
+        if not (np.isfinite(self.landmark_weight) and self.landmark_weight >= 0):
+            raise ValueError(f"landmark_weight must be a non-negative number, got {self.landmark_weight!r}")
+        if not (np.isfinite(self.landmark_width) and self.landmark_width > 0):
+            raise ValueError(f"landmark_width must be a positive number, got {self.landmark_width!r}")
         if self.k_start is not None and not (1 <= self.k_start <= self.k):
             raise ValueError(f"k_start must be in [1, k={self.k}], got {self.k_start!r}")
 
@@ -250,21 +275,36 @@ def _orthogonalise(C: np.ndarray) -> np.ndarray:
 
 
 def map_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, rows: np.ndarray | None = None, *,
-               method: str = "exact") -> np.ndarray:
-    """``argmin_y ||Phi_x[x] - Phi_y[y] @ C||`` for ``x`` in ``rows`` (default all)."""
+               method: str = "exact", anchors=None, rows_y: np.ndarray | None = None) -> np.ndarray:
+    """``argmin_y ||Phi_x[x] - Phi_y[y] @ C||`` for ``x`` in ``rows`` (default all).
+
+    ``Phi_y`` may hold a subset of the target's rows (``rows_y``, their
+    vertex numbers; the result then indexes that subset).  With ``anchors``
+    (:class:`~icskm_core.anchors.Anchors`) the landmark features join the
+    search, and (on the whole target) every landmark maps to its partner.
+    """
     k = C.shape[0]
     Z = Phi_y[:, :k] @ C  # (n_y, k)
     Q = Phi_x[:, :k] if rows is None else Phi_x[rows, :k]
-    return nearest_ivf(Q, Z) if method == "ivf" else nearest(Q, Z)
+    if anchors is not None:
+        Q, Z = anchors.augment(Q, Z, k, rows_x=rows, rows_y=rows_y)
+    p2p = nearest_ivf(Q, Z) if method == "ivf" else nearest(Q, Z)
+    return anchors.pin_xy(p2p, rows) if anchors is not None and rows_y is None else p2p
 
 
-def maps_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, *, method: str = "exact") -> tuple[np.ndarray, np.ndarray]:
-    """Both maps from one C: ``p2p_xy`` (n_x,) and ``p2p_yx`` (n_y,)."""
+def maps_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, *, method: str = "exact",
+                anchors=None) -> tuple[np.ndarray, np.ndarray]:
+    """Both maps from one C: ``p2p_xy`` (n_x,) and ``p2p_yx`` (n_y,); with
+    ``anchors``, searched with the landmark features and pinned at the landmarks."""
     k = C.shape[0]
     X, Z = Phi_x[:, :k], Phi_y[:, :k] @ C
+    if anchors is not None:
+        X, Z = anchors.augment(X, Z, k)
     if method == "ivf":
-        return nearest_ivf(X, Z), nearest_ivf(Z, X)
-    return nearest_both(X, Z)
+        maps = nearest_ivf(X, Z), nearest_ivf(Z, X)
+    else:
+        maps = nearest_both(X, Z)
+    return anchors.pin(*maps) if anchors is not None else maps
 
 
 # ---------------------------------------------------------------- orientation
@@ -332,13 +372,15 @@ class IterationState:
     @cached_property
     def p2p_xy(self) -> np.ndarray:
         """Dense map X -> Y from this iteration's C, (n_x,), computed on first use."""
-        p = map_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y, method=self._problem.dense_nn)
+        pr = self._problem
+        p = map_from_C(self.C, pr.Phi_x, pr.Phi_y, method=pr.dense_nn, anchors=pr.anchors)
         p.setflags(write=False)
         return p
 
     def maps(self) -> tuple[np.ndarray, np.ndarray]:
         """``(p2p_xy, p2p_yx)`` from this iteration's C (one pass)."""
-        return maps_from_C(self.C, self._problem.Phi_x, self._problem.Phi_y, method=self._problem.dense_nn)
+        pr = self._problem
+        return maps_from_C(self.C, pr.Phi_x, pr.Phi_y, method=pr.dense_nn, anchors=pr.anchors)
 
 
 @dataclass(frozen=True)
@@ -353,6 +395,7 @@ class Problem:
     V_y: np.ndarray | None = None
     N_y: np.ndarray | None = None
     dense_nn: str = "exact"
+    anchors: object = None  # icskm_core.anchors.Anchors, or None
 
 
 def iterate(
@@ -369,6 +412,7 @@ def iterate(
     V_y: np.ndarray | None = None,
     N_y: np.ndarray | None = None,
     mass_x: np.ndarray | None = None,
+    anchors=None,
 ) -> Iterator[IterationState]:
     """Run ICSKM, yielding one :class:`IterationState` per iteration.
 
@@ -391,6 +435,11 @@ def iterate(
         normals) needed by the orientation filter.
     mass_x : (n_x,) ndarray, optional
         Source vertex areas, needed by ``options.sampling == "area"``.
+    anchors : Anchors, optional
+        The landmarks' features (:func:`~icskm_core.anchors.landmark_anchors`):
+        every search of the sample's images and of the dense maps compares
+        them beside the spectral embedding, and the dense maps are pinned at
+        the landmarks.
 
     Yields
     ------
@@ -413,7 +462,11 @@ def iterate(
     if o.orientation_filter and (F_x is None or V_y is None or N_y is None):
         raise ValueError("the orientation filter needs F_x, V_y and N_y")
     lm = np.zeros((0, 2), np.int64) if landmarks is None else np.asarray(landmarks, np.int64).reshape(-1, 2)
-    problem = Problem(Phi_x, Phi_y, evals_x, evals_y, F_x, V_y, N_y, o.dense_nn)
+    if anchors is not None and (anchors.weight, anchors.width, anchors.rule) != (o.landmark_weight, o.landmark_width,
+                                                                                 o.landmark_rule):
+        anchors = replace(anchors, weight=o.landmark_weight, width=o.landmark_width, rule=o.landmark_rule)
+    search_anchors = anchors if anchors is not None and o.landmark_weight > 0 else None
+    problem = Problem(Phi_x, Phi_y, evals_x, evals_y, F_x, V_y, N_y, o.dense_nn, anchors)
     rng = np.random.default_rng(o.seed)
     m = min(o.samples, n_x)
     t_start = time.perf_counter()
@@ -450,7 +503,7 @@ def iterate(
         # a sparse stand-in for the dense initial map: images of the first sample only
         need = S if not o.orientation_filter else np.unique(np.concatenate([S, F_x[face_of[S]].ravel()]))
         p2p_init = np.zeros(n_x, np.int64)
-        p2p_init[need] = map_from_C(np.asarray(C_init), Phi_x, Phi_y, rows=need)
+        p2p_init[need] = map_from_C(np.asarray(C_init), Phi_x, Phi_y, rows=need, anchors=search_anchors)
     Y_S = p2p_init[S].copy()
     T = X_T = None
     if o.bidirectional:
@@ -499,7 +552,8 @@ def iterate(
         if not last:
             S = draw()
             need = S if not o.orientation_filter else np.unique(np.concatenate([S, F_x[face_of[S]].ravel()]))
-            img = map_from_C(C, Phi_x, Phi_y_nn, rows=need)
+            img = map_from_C(C, Phi_x, Phi_y_nn, rows=need, anchors=search_anchors,
+                             rows_y=nn_ids if nn_ids is not None else np.arange(n_y))
             if nn_ids is not None:
                 img = nn_ids[img]
             lookup = np.empty(n_x, np.int64)
@@ -511,7 +565,10 @@ def iterate(
                 tri_img = lookup[F_x[face_of[S]]]
             if o.bidirectional:
                 T = rng.choice(n_y, size=min(m // 2, n_y), replace=False)
-                X_T = nearest(Phi_y[T, :k] @ C, Phi_x[:, :k])
+                q_T, p_X = Phi_y[T, :k] @ C, Phi_x[:, :k]
+                if search_anchors is not None:
+                    p_X, q_T = search_anchors.augment(p_X, q_T, k, rows_y=T)
+                X_T = nearest(q_T, p_X)
         t3 = time.perf_counter()
         C.setflags(write=False)
         yield IterationState(

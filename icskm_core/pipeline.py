@@ -15,7 +15,10 @@ from typing import Iterator, Union
 import numpy as np
 
 from . import init as _init
+from .anchors import Anchors, inconsistent_landmarks, landmark_anchors
+from .confidence import Confidence, IsometryProbe, map_confidence
 from .icskm import IterationState, Options, iterate
+from .orientation import CONFIDENT, OrientationProbe
 from .refine import bijective_refine_iter, pullback_residual
 from .spectrum import Spectrum, compute_spectra
 from .validation import check_landmarks, check_map
@@ -29,9 +32,12 @@ __all__ = ["Phase", "MatchResult", "match_iter", "match"]
 class Phase:
     """A step other than an ICSKM iteration, with its time.
 
-    ``name`` is one of spectrum, init, restart (a run of the iterations
+    ``name`` is one of spectrum, anchors (payload: the landmarks'
+    :class:`~icskm_core.anchors.Anchors` and their consistency check), init,
+    restart (a run of the iterations
     begins), reinit (a restart's own automatic init), candidate (a run ended; payload: its score), select (payload:
-    the kept run's last state and dense maps), maps, polish.
+    the kept run's last state and dense maps), maps, polish, confidence
+    (payload: the final map's :class:`~icskm_core.confidence.Confidence`).
     """
 
     name: str
@@ -55,6 +61,8 @@ class MatchResult:
         iterations, final_map, polish (when asked), total.
     options : Options
     init_info : dict
+    confidence : Confidence or None
+        How much the engine trusts ``p2p_xy`` (no ground truth used).
     """
 
     p2p_xy: np.ndarray
@@ -64,6 +72,7 @@ class MatchResult:
     timings: dict
     options: Options
     init_info: dict
+    confidence: Confidence | None = None
 
     def report(self) -> dict:
         """JSON-ready description of the run."""
@@ -72,6 +81,7 @@ class MatchResult:
             "timings": self.timings,
             "iterations": self.history,
             "init": self.init_info,
+            "confidence": None if self.confidence is None else self.confidence.as_dict(),
         }
 
 
@@ -88,6 +98,7 @@ def match_iter(
     cache: bool = True,
     spectra: tuple[Spectrum, Spectrum] | None = None,
     parallel: bool = True,
+    confidence: bool = True,
 ) -> Iterator[Event]:
     """Match two meshes, yielding a :class:`Phase` per preparation step and
     an :class:`~icskm_core.icskm.IterationState` per iteration; with
@@ -115,6 +126,10 @@ def match_iter(
     parallel : bool
         Solve two large uncached spectra in two processes
         (:func:`~icskm_core.spectrum.compute_spectra`).
+    confidence : bool
+        End with the final dense maps (a ``maps`` phase, when no other
+        phase carried them) and a ``confidence`` phase (payload: the kept
+        map's :class:`~icskm_core.confidence.Confidence`).
     """
     lm = None
     if landmarks is not None and len(landmarks):
@@ -140,12 +155,25 @@ def match_iter(
         log.warning("using k=%d (the meshes are too small for k=%d)", k, options.k)
         options = replace(options, k=k, k_start=None if options.k_start is None else min(options.k_start, k))
 
+    anchors: Anchors | None = None
+    if lm is not None:
+        # landmarks are constraints in every stage: features in every search, pinned in every map
+        t = time.perf_counter()
+        anchors = landmark_anchors(mesh_x, mesh_y, lm, weight=options.landmark_weight, width=options.landmark_width,
+                                   rule=options.landmark_rule)
+        check = inconsistent_landmarks(anchors)
+        for msg in check.messages():
+            log.info("%s", msg)  # in the result and the phase; the front ends show them
+        yield Phase("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent", time.perf_counter() - t,
+                    {"anchors": anchors, "check": check})
+
     t = time.perf_counter()
     info: dict = {}
     if isinstance(init, np.ndarray):
-        start, info["kind"] = _init.Start(p2p=init), "map"
+        start, info["kind"] = _init.Start(p2p=init if anchors is None else anchors.pin_xy(init)), "map"
     elif init == "landmarks":
-        start, info["kind"] = _init.Start(C=_init.landmark_fmap(mesh_x, mesh_y, sx, sy, lm)), "landmarks"
+        C0 = _init.landmark_fmap(mesh_x, mesh_y, sx, sy, lm, distances=(anchors.D_x, anchors.D_y))
+        start, info["kind"] = _init.Start(C=C0), "landmarks"
     else:
         start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed)
         info.update(auto, kind="auto")
@@ -154,11 +182,19 @@ def match_iter(
     # restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
     # with the next seeds (its probes are random too); after a landmark start, fresh automatic inits too
     # (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6);
-    # a warm start (a given map) starts each run the same way
-    n_runs = options.restarts
-    best = None  # (key, run, last state, maps)
-    probe = _init.OrientationProbe(mesh_x, seed=options.seed) if n_runs > 1 else None
-    for run, run_start in enumerate(start.runs(n_runs)):
+    # a warm start (a given map) starts each run the same way.  Past options.restarts, more runs are
+    # made only while the best run's confidence is low, up to options.max_runs (adaptive effort).
+    n_runs, budget = options.restarts, max(options.restarts, options.max_runs)
+    scored = budget > 1
+    probe = OrientationProbe(mesh_x, seed=options.seed) if scored or confidence else None
+    isometry = _Lazy(lambda: IsometryProbe(mesh_x, mesh_y, seed=options.seed))
+    best = None  # (key, run, last state, maps, confidence)
+    runs_done = 0
+    for run, run_start in enumerate(start.runs(budget)):
+        if run >= n_runs:
+            if not best[4].low:
+                break
+            log.info("the best run so far has a low confidence (%.2f): run %d of at most %d", best[4].value, run + 1, budget)
         run_options = replace(options, seed=options.seed + run)
         if run > len(start.alternatives) and isinstance(init, str) and init in ("auto", "landmarks"):
             t = time.perf_counter()
@@ -170,36 +206,73 @@ def match_iter(
             run_options = run_options.starting_at(len(run_start.C))  # none of the signs the init fixed is dropped
         if run_start.p2p is None and options.bidirectional:
             run_start = _init.Start(p2p=run_start.dense(sx, sy))  # its first target samples pair through a dense map
-        if n_runs > 1:
+        if n_runs > 1 or run > 0:
             alt = ", the automatic init's runner-up" if 1 <= run <= len(start.alternatives) else ""
-            yield Phase("restart", f"{run + 1}/{n_runs} (seed {run_options.seed}{alt})", 0.0, run)
+            more = "" if run < n_runs else ", the best so far unsure"
+            yield Phase("restart", f"{run + 1}/{n_runs if run < n_runs else budget} (seed {run_options.seed}{alt}{more})",
+                        0.0, run)
         last = None
         for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, run_start.p2p, run_options, C_init=run_start.C,
-                            landmarks=lm, F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals, mass_x=sx.mass):
+                            landmarks=lm, F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals, mass_x=sx.mass,
+                            anchors=anchors):
             yield last
-        if n_runs > 1:
+        runs_done += 1
+        if scored:
             t = time.perf_counter()
             maps = last.maps()
             score = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, *maps)
             orientation = probe.score(mesh_y, maps[0][probe.rows])
-            yield Phase("candidate", f"run {run + 1}: pullback residual {score:.4g}, orientation {orientation:+.2f}",
-                        time.perf_counter() - t, {"run": run, "score": score, "orientation": orientation})
-            # orientation first, as in the init: a mirror image fits the kernels as well as the map wanted
-            key = (orientation < _init.CONFIDENT, score)
+            conf = map_confidence(mesh_x, mesh_y, maps[0], isometry=isometry(), orientation=probe)
+            yield Phase("candidate", f"run {run + 1}: pullback residual {score:.4g}, orientation {orientation:+.2f}, "
+                        f"confidence {conf.value:.2f}", time.perf_counter() - t,
+                        {"run": run, "score": score, "orientation": orientation, "confidence": conf})
+            # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
+            # well as the map wanted); then the smoothest
+            key = (conf.low, orientation < CONFIDENT, score)
             if best is None or key < best[0]:
-                best = (key, run, last, maps)
-    maps = None
+                best = (key, run, last, maps, conf)
+    maps = conf = None
     if best is not None:
-        _, run, last, maps = best
-        log.info("restarts: run %d of %d kept (pullback residual %.4g)", run + 1, n_runs, best[0][1])
-        yield Phase("select", f"run {run + 1} of {n_runs} kept", 0.0, {"run": run, "state": last, "maps": maps})
+        _, run, last, maps, conf = best
+        if runs_done > 1:
+            log.info("restarts: run %d of %d kept (pullback residual %.4g, confidence %.2f)", run + 1, runs_done,
+                     best[0][2], conf.value)
+            yield Phase("select", f"run {run + 1} of {runs_done} kept", 0.0, {"run": run, "state": last, "maps": maps})
+        elif not options.polish:
+            yield Phase("maps", "of the only run", 0.0, maps)
     if options.polish and last is not None:
         t = time.perf_counter()
         p_xy, p_yx = maps if maps is not None else last.maps()
         yield Phase("maps", "from the last C", time.perf_counter() - t, (p_xy, p_yx))
         for r in bijective_refine_iter(sx.evecs, sy.evecs, sx.mass, sy.mass, p_xy, p_yx, k=last.k,
-                                       iters=options.polish, search=options.dense_nn):
+                                       iters=options.polish, search=options.dense_nn,
+                                       anchors=anchors):
             yield Phase("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, r)
+            maps = (r.p2p_xy, r.p2p_yx)
+        conf = None  # the polished map is another map
+    if confidence and last is not None:
+        t = time.perf_counter()
+        if maps is None:
+            maps = last.maps()
+            yield Phase("maps", "from the last C", time.perf_counter() - t, maps)
+            t = time.perf_counter()
+        if conf is None:
+            conf = map_confidence(mesh_x, mesh_y, maps[0], isometry=isometry(), orientation=probe)
+        if conf.low:
+            log.info("%s", conf.line())  # front ends show it (the CLI's last line, the studio's status)
+        yield Phase("confidence", conf.line(), time.perf_counter() - t, conf)
+
+
+class _Lazy:
+    """A value built on first call (a probe only some paths need)."""
+
+    def __init__(self, build):
+        self._build, self._value = build, None
+
+    def __call__(self):
+        if self._value is None:
+            self._value = self._build()
+        return self._value
 
 
 def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, inverse: bool = True, **kwargs) -> MatchResult:
@@ -223,9 +296,17 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     polished = None
     run = 0
     t_it = t_end = None
+    landmark_info = None
+    conf = None
     for ev in match_iter(mesh_x, mesh_y, options, **kwargs):
         if isinstance(ev, Phase):
-            if ev.name == "spectrum":
+            if ev.name == "anchors":
+                check = ev.payload["check"]
+                landmark_info = {"count": len(check.misfit), "misfit": [round(float(m), 5) for m in check.misfit],
+                                 "inconsistent": [int(r) for r in check.suspect.nonzero()[0]],
+                                 "messages": check.messages()}
+                timings["anchors"] = ev.seconds
+            elif ev.name == "spectrum":
                 timings["spectrum_source" if ev.detail.startswith("source") else "spectrum_target"] = ev.seconds
             elif ev.name == "init":
                 timings["init"] = ev.seconds
@@ -235,7 +316,11 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             elif ev.name == "candidate":
                 info.setdefault("restarts", []).append({"run": ev.payload["run"], "seed": options.seed + ev.payload["run"],
                                                         "pullback_residual": ev.payload["score"],
-                                                        "orientation": ev.payload["orientation"]})
+                                                        "orientation": ev.payload["orientation"],
+                                                        "confidence": ev.payload["confidence"].value})
+            elif ev.name == "confidence":
+                conf = ev.payload
+                timings["confidence"] = ev.seconds
             elif ev.name == "select":
                 state, polished = ev.payload["state"], ev.payload["maps"]
                 info["kept_run"] = ev.payload["run"]
@@ -245,7 +330,7 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             elif ev.name == "polish":
                 timings["polish"] = timings.get("polish", 0.0) + ev.seconds
                 polished = (ev.payload.p2p_xy, ev.payload.p2p_yx)
-            if ev.name in ("spectrum", "init"):
+            if ev.name in ("spectrum", "anchors", "init"):
                 t_it = time.perf_counter()
             elif ev.name in ("select", "maps", "polish") and t_end is None:
                 t_end = time.perf_counter() - ev.seconds  # the iterations (and the scoring of restarts) ended here
@@ -253,7 +338,7 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             state = ev
             entry = {"iteration": ev.iteration, "k": ev.k, "distortion": ev.distortion,
                      "n_pairs": ev.n_pairs, "seconds": ev.timings["total"]}
-            if options.restarts > 1:
+            if options.restarts > 1 or run > 0:
                 entry["run"] = run
             history.append(entry)
         if progress is not None:
@@ -266,5 +351,7 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
         p2p_xy, p2p_yx = state.maps() if inverse else (np.array(state.p2p_xy), None)
         timings["final_map"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
-    clean_info = {k: v for k, v in info.items() if k != "p2p"}
-    return MatchResult(p2p_xy, p2p_yx, np.array(state.C), history, timings, options, clean_info)
+    clean_info = dict(info)
+    if landmark_info is not None:
+        clean_info["landmarks"] = landmark_info
+    return MatchResult(p2p_xy, p2p_yx, np.array(state.C), history, timings, options, clean_info, conf)

@@ -86,7 +86,7 @@ class RefineState:
 
 def bijective_refine_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, mass_y: np.ndarray,
                           p2p_xy: np.ndarray, p2p_yx: np.ndarray, *, k: int | None = None, iters: int = 3,
-                          search: str = "ivf") -> Iterator[RefineState]:
+                          search: str = "ivf", anchors=None) -> Iterator[RefineState]:
     """Refine both maps, yielding one :class:`RefineState` per iteration.
 
     Parameters
@@ -102,6 +102,10 @@ def bijective_refine_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarr
     iters : int
     search : {"ivf", "exact"}
         Nearest-neighbour search (see :mod:`icskm_core.nn`).
+    anchors : Anchors, optional
+        Landmarks (:mod:`icskm_core.anchors`): their features join both
+        searches and both maps are pinned at them after every iteration, so
+        the functional maps of the next iteration see them too.
     """
     if search not in ("ivf", "exact"):
         raise ValueError(f"search must be 'ivf' or 'exact', got {search!r}")
@@ -116,8 +120,13 @@ def bijective_refine_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarr
         C_yx = pullback_C(Px, mass_x, Py[p2p_xy])  # Py[p2p_xy] ~ Px C_yx
         C_xy = pullback_C(Py, mass_y, Px[p2p_yx])  # Px[p2p_yx] ~ Py C_xy
         PxC, PyC = Px @ C_yx, Py @ C_xy
-        new_xy = nn(np.hstack([PxC, Px]), np.hstack([Py, PyC]))
-        new_yx = nn(np.hstack([PyC, Py]), np.hstack([Px, PxC]))
+        fx = fy = np.zeros((0, 0))
+        if anchors is not None:  # the landmark features, weighed for two k-function blocks per row
+            fx, fy = anchors.augment(np.zeros((len(Px), 0)), np.zeros((len(Py), 0)), 2 * k)
+        new_xy = nn(_cat(PxC, Px, fx), _cat(Py, PyC, fy))
+        new_yx = nn(_cat(PyC, Py, fy), _cat(Px, PxC, fx))
+        if anchors is not None:
+            new_xy, new_yx = anchors.pin(new_xy, new_yx)
         changed = float(np.mean(new_xy != p2p_xy))
         p2p_xy, p2p_yx = new_xy, new_yx
         p2p_xy.setflags(write=False)
@@ -125,6 +134,10 @@ def bijective_refine_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarr
         dt = time.perf_counter() - t0
         log.debug("bijective refinement %d/%d: %.1f%% of source vertices moved (%.2fs)", it + 1, iters, 100 * changed, dt)
         yield RefineState(it + 1, iters, p2p_xy, p2p_yx, changed, dt)
+
+
+def _cat(*blocks) -> np.ndarray:
+    return np.hstack([b for b in blocks if b.size])
 
 
 def bijective_refine(Phi_x, Phi_y, mass_x, mass_y, p2p_xy, p2p_yx, **kwargs) -> tuple[np.ndarray, np.ndarray]:

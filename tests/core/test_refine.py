@@ -72,10 +72,10 @@ def test_match_polishes_when_asked(pair):
     o = Options(k=30, iters=8, samples=300, k_start=6, beta=1.0, polish=2)
     events = list(match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy)))
     names = [e.name for e in events if isinstance(e, Phase)]
-    assert names == ["init", "maps", "polish", "polish"]
+    assert names == ["anchors", "init", "maps", "polish", "polish", "confidence"]
     res = match(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy))
     assert "polish" in res.timings and res.timings["polish"] > 0
-    last = events[-1].payload
+    last = events[-2].payload
     np.testing.assert_array_equal(res.p2p_xy, last.p2p_xy)
     np.testing.assert_array_equal(res.p2p_yx, last.p2p_yx)
     plain = match(X, Y, Options(k=30, iters=8, samples=300, k_start=6, beta=1.0), landmarks=lm, init="landmarks", spectra=(sx, sy))
@@ -107,12 +107,13 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
     events = list(match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy)))
     names = [e.name for e in events if isinstance(e, Phase)]
     # the landmarks' start first, then fresh automatic inits (the landmarks still in every sample)
-    assert names == ["init", "restart", "candidate"] + ["reinit", "restart", "candidate"] * 2 + ["select"]
+    assert names == (["anchors", "init", "restart", "candidate"] + ["reinit", "restart", "candidate"] * 2
+                     + ["select", "confidence"])
     cands = [e.payload for e in events if isinstance(e, Phase) and e.name == "candidate"]
     scores = [c["score"] for c in cands]
-    kept = events[-1].payload["run"]
-    # orientation first (a bent blob: every run keeps it), then the lowest residual
-    assert all(c["orientation"] > 0.5 for c in cands) and scores[kept] == min(scores)
+    kept = next(e.payload["run"] for e in events if isinstance(e, Phase) and e.name == "select")
+    # confident first, then orientation (a bent blob: every run keeps it), then the lowest residual
+    assert all(not c["confidence"].low and c["orientation"] > 0.5 for c in cands) and scores[kept] == min(scores)
     res = match(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy))
     assert res.init_info["kept_run"] == kept
     assert [r["seed"] for r in res.init_info["restarts"]] == [3, 4, 5]

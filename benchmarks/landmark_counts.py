@@ -1,0 +1,174 @@
+"""More landmarks, better maps? The paper's Fig. 3, and the choice of the landmark constants.
+
+For each pair, 50 random ground-truth landmarks are drawn once (seeded by
+the pair) and the first 3, 5, 10, 20, 50 of them are used (nested: a user
+adds landmarks, never swaps them).  Each setting of the landmark features
+(``Options.landmark_weight``, ``landmark_width``, ``landmark_rule``;
+weight 0 = the features off, the landmarks still pinned and kept in every
+sample) is run with the
+chosen preset, and optionally pyFM's ZoomOut from the same landmarks.  Rows
+go to ``OUT/landmark_counts/rows.jsonl`` as they finish (a re-run skips
+rows done).  Then, per class, the setting that scores best on the *other*
+classes (mean % within 0.05 over their pairs and counts; ties by 0.025)
+is the one the class is scored with: the leave-one-class-out table.
+
+Usage:
+  python benchmarks/landmark_counts.py OUT_DIR [--data tosca|scape] [--pairs FILE]
+         [--counts 3,5,10,20,50] [--weights 0,1] [--widths 0.1] [--rule fixed|count] [--preset default] [--pyfm] [--jobs 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import data_dir, machine, write_json  # noqa: E402
+
+
+def _landmarks(n_vertices: int, key: str, most: int = 50):
+    import hashlib
+
+    import numpy as np
+
+    seed = int.from_bytes(hashlib.sha256(key.encode()).digest()[:4], "little")
+    return np.random.default_rng(seed).choice(n_vertices, size=most, replace=False)
+
+
+def run_one(task: dict) -> dict:
+    from dataclasses import replace
+
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    from icskm_core import PRESETS, read_mesh
+    from icskm_core.bench import pyfm_zoomout
+    from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
+    from icskm_core.pipeline import match
+
+    with threadpool_limits(1):
+        root = Path(task["root"]) / "meshes"
+        X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
+        lm = _landmarks(X.n_vertices, f"{task['source']}_to_{task['target']}")[: task["count"]]
+        pairs = np.stack([lm, lm], 1)  # one class: identical vertex order, the truth is the identity
+        t = time.perf_counter()
+        if task["method"] == "pyfm-zoomout":
+            p2p_xy, p2p_yx = pyfm_zoomout(X, Y, pairs), None
+        else:
+            w, width, rule = setting(task)
+            o = replace(PRESETS[task["preset"]], landmark_weight=w, landmark_width=width or 0.1,
+                        landmark_rule=rule if rule != "-" else "fixed")
+            r = match(X, Y, o, landmarks=pairs, init="landmarks", parallel=False)
+            p2p_xy, p2p_yx = r.p2p_xy, r.p2p_yx
+        seconds = time.perf_counter() - t
+        pts = ProtocolSamples.for_mesh(X).points
+        s = summarise(geodesic_errors(Y, p2p_xy, pts, pts))
+    exact = float(np.mean(p2p_xy[lm] == lm))
+    exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[lm] == lm))
+    return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds}
+
+
+def setting(r: dict) -> tuple:
+    """(weight, width, rule); with weight 0 the features are off and width and rule do not apply.
+    Rows stored before the rule existed used the count rule."""
+    if r["weight"] == 0:
+        return (0.0, 0.0, "-")
+    return (r["weight"], r["width"], r.get("rule", "count"))
+
+
+def row_key(t: dict) -> str:
+    return json.dumps([t["source"], t["target"], t["count"], t["method"], t["preset"], *setting(t)])
+
+
+def loco(rows: list[dict]) -> dict:
+    """Leave-one-class-out choice among the ICSKM settings; returns {class: {...}}."""
+    import re
+
+    import numpy as np
+
+    icskm = [r for r in rows if r["method"] == "icskm"]
+    # only settings run on every pair and count compare fairly
+    cells = {(r["source"], r["target"], r["count"]) for r in icskm}
+    settings = sorted(st for st in {setting(r) for r in icskm}
+                      if {(r["source"], r["target"], r["count"]) for r in icskm if setting(r) == st} == cells)
+    cls = lambda r: re.sub(r"\d+$", "", r["source"])  # noqa: E731
+    classes = sorted({cls(r) for r in icskm})
+
+    def score(rs):
+        return (np.mean([r["summary"]["within_0.05"] for r in rs]), np.mean([r["summary"]["within_0.025"] for r in rs]))
+
+    out = {}
+    for c in classes:
+        others = [r for r in icskm if cls(r) != c]
+        mine = [r for r in icskm if cls(r) == c]
+        if not others:
+            best = settings[0]
+        else:
+            best = max(settings, key=lambda st: score([r for r in others if setting(r) == st]))
+        chosen = [r for r in mine if setting(r) == best]
+        out[c] = {"setting": {"weight": best[0], "width": best[1], "rule": best[2]},
+                  "within_0.025_0.05": score(chosen) if chosen else None,
+                  "per_setting": {f"{w}/{s}/{rl}": score([r for r in mine if setting(r) == (w, s, rl)]) for w, s, rl in settings}}
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("out")
+    ap.add_argument("--data", default="tosca")
+    ap.add_argument("--pairs")
+    ap.add_argument("--counts", default="3,5,10,20,50")
+    ap.add_argument("--weights", default="0,1")
+    ap.add_argument("--widths", default="0.1")
+    ap.add_argument("--rule", default="fixed", choices=["fixed", "count"])
+    ap.add_argument("--preset", default="default")
+    ap.add_argument("--pyfm", action="store_true")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    root = data_dir() / a.data
+    pairs_file = Path(a.pairs) if a.pairs else root / "pairs.txt"
+    pairs = [ln.split()[:2] for ln in pairs_file.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    counts = [int(c) for c in a.counts.split(",")]
+    tasks = []
+    for s, t in pairs:
+        for c in counts:
+            base = {"root": str(root), "data": a.data, "source": s, "target": t, "count": c}
+            for w in (float(x) for x in a.weights.split(",")):
+                for wd in (float(x) for x in a.widths.split(",")):
+                    tasks.append({**base, "method": "icskm", "preset": a.preset, "weight": w, "width": wd, "rule": a.rule})
+            if a.pyfm:
+                tasks.append({**base, "method": "pyfm-zoomout", "preset": "-", "weight": 0.0, "width": 0.0, "rule": "-"})
+    tasks = list({row_key(t): t for t in tasks}.values())  # weight 0 is one setting whatever the width
+    out = Path(a.out) / "landmark_counts"
+    out.mkdir(parents=True, exist_ok=True)
+    rows_file = out / f"rows_{a.data}.jsonl"
+    done = {}
+    if rows_file.exists():
+        for ln in rows_file.read_text().splitlines():
+            r = json.loads(ln)
+            done[row_key(r)] = r
+    todo = [t for t in tasks if row_key(t) not in done]
+    print(f"{len(tasks)} runs, {len(todo)} to do", file=sys.stderr)
+    with ProcessPoolExecutor(a.jobs) as pool, open(rows_file, "a") as f:
+        futs = [pool.submit(run_one, t) for t in todo]
+        for i, fut in enumerate(as_completed(futs), 1):
+            r = fut.result()
+            done[row_key(r)] = r
+            f.write(json.dumps(r) + "\n")
+            f.flush()
+            s = r["summary"]
+            print(f"[{i}/{len(todo)}] {r['source']}->{r['target']} {r['count']:>2} lm {r['method']} w={r['weight']} "
+                  f"s={r['width']}: {s['within_0.025']:.1f} / {s['within_0.05']:.1f}, exact {r['exact_xy']:.2f} "
+                  f"({r['seconds']:.0f}s)", file=sys.stderr)
+    rows = [done[row_key(t)] for t in tasks]
+    write_json(out / f"summary_{a.data}.json", {"machine": machine(), "preset": a.preset, "counts": counts,
+                                                "loco": loco(rows), "rows": rows})
+    print(json.dumps(loco(rows), indent=1))
+
+
+if __name__ == "__main__":
+    main()

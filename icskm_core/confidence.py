@@ -1,0 +1,114 @@
+"""How much to trust a map, with no ground truth.
+
+The shapes ICSKM matches are near-isometric (poses of one body), and a map
+between them that is right keeps two things a wrong one breaks:
+
+- **distances** (:class:`IsometryProbe`): geodesic distances from a few
+  evenly spread source points to every other source point, compared with
+  the distances between their images.  A map turned end for end or front
+  to back, or one that folds a limb onto another, tears them.  The part is
+  the share of (source point, vertex) pairs whose distance is kept within
+  :data:`KEPT` x sqrt(area), the protocol's own scale.
+- **orientation** (:class:`~icskm_core.orientation.OrientationProbe`): a
+  mirror image keeps every distance (an intrinsic symmetry is an isometry)
+  but reverses orientation.  The part is ``(score + 1) / 2``.
+
+The confidence is their product, in [0, 1]: either part alone can condemn
+a map.  A map is flagged *low* below :data:`LOW`, chosen with the
+calibration in BENCHMARKS.md (``benchmarks/confidence_calibration.py``:
+how well the number separates maps within 0.05 at >= 80 % from the others,
+on the development pairs and on the stress set, leave one class out).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+__all__ = ["Confidence", "IsometryProbe", "map_confidence", "KEPT", "LOW", "HINT"]
+
+#: a distance is kept when it changes by less than this (sqrt(area) units)
+KEPT = 0.05
+#: below this the confidence is low: the CLI and the studio say so
+LOW = 0.5
+HINT = "add 3 to 5 landmarks where the map looks wrong (icskm match ... --landmarks FILE, or in the studio)"
+
+
+@dataclass(frozen=True)
+class Confidence:
+    """A map's confidence and its parts (each in [0, 1]).
+
+    Attributes
+    ----------
+    value : float
+        ``isometry * orientation``.
+    parts : dict
+        ``isometry``: share of sampled distances kept; ``orientation``: the
+        orientation score mapped to [0, 1].
+    """
+
+    value: float
+    parts: dict = field(default_factory=dict)
+
+    @property
+    def low(self) -> bool:
+        return self.value < LOW
+
+    def as_dict(self) -> dict:
+        return {"value": round(self.value, 4), "low": self.low, **{k: round(v, 4) for k, v in self.parts.items()}}
+
+    def line(self) -> str:
+        """One line for a user: the number, its parts, and what to do when it is low."""
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in self.parts.items())
+        text = f"confidence {self.value:.2f} ({parts})"
+        return f"{text}: LOW, the map may be wrong; {HINT}" if self.low else text
+
+
+class IsometryProbe:
+    """Geodesic distances from ``n_sources`` evenly spread source points, kept for scoring maps.
+
+    :meth:`kept` scores a map X -> Y: the share of pairs (source point s,
+    sample vertex x) with ``|d_X(s, x) - d_Y(f(s), f(x))| < KEPT``.  Solving
+    on the target costs ``n_sources`` heat-method solves per map.
+    """
+
+    def __init__(self, mesh_x, mesh_y, *, n_sources: int = 16, n_samples: int = 2000, seed: int = 0):
+        from .geodesic import DistanceSolver, farthest_point_sampling
+
+        rng = np.random.default_rng(seed)
+        self.sources = farthest_point_sampling(np.asarray(mesh_x.V), n_sources, start=int(rng.integers(mesh_x.n_vertices)))
+        self.samples = np.sort(rng.choice(mesh_x.n_vertices, size=min(n_samples, mesh_x.n_vertices), replace=False))
+        sx = DistanceSolver(mesh_x.V, mesh_x.F)
+        self._Dx = np.stack([sx.from_vertex(int(s))[self.samples] for s in self.sources]) / np.sqrt(mesh_x.area)
+        self._solver_y = DistanceSolver(mesh_y.V, mesh_y.F)
+        self._scale_y = np.sqrt(mesh_y.area)
+        self.rows = np.unique(np.concatenate([self.sources, self.samples]))
+
+    def kept(self, p2p_xy: np.ndarray) -> float:
+        """Share of the sampled distances the map keeps within :data:`KEPT`."""
+        p2p_xy = np.asarray(p2p_xy)
+        img_s, img_x = p2p_xy[self.sources], p2p_xy[self.samples]
+        cache: dict[int, np.ndarray] = {}
+        kept = 0
+        for r, y in enumerate(img_s.tolist()):
+            if y not in cache:
+                cache[y] = self._solver_y.from_vertex(y) / self._scale_y
+            kept += int(np.count_nonzero(np.abs(cache[y][img_x] - self._Dx[r]) < KEPT))
+        return kept / self._Dx.size
+
+
+def map_confidence(mesh_x, mesh_y, p2p_xy: np.ndarray, *, isometry: IsometryProbe | None = None,
+                   orientation=None, seed: int = 0) -> Confidence:
+    """The :class:`Confidence` of a map X -> Y (probes built unless given)."""
+    from .orientation import OrientationProbe
+
+    isometry = isometry or IsometryProbe(mesh_x, mesh_y, seed=seed)
+    orientation = orientation or OrientationProbe(mesh_x, seed=seed)
+    iso = isometry.kept(p2p_xy)
+    o = orientation.score(mesh_y, np.asarray(p2p_xy)[orientation.rows])
+    o01 = float(np.clip((o + 1) / 2, 0, 1))
+    return Confidence(iso * o01, {"isometry": iso, "orientation": o01})

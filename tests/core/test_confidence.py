@@ -1,0 +1,91 @@
+"""The confidence (issue 15): high on the truth, low on a mirrored, an end-for-end and a scrambled map;
+in the result and on the CLI's last line."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from icskm_core import read_mesh
+from icskm_core.confidence import LOW, IsometryProbe, map_confidence
+from icskm_core.orientation import OrientationProbe
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def demo():
+    X = read_mesh(ROOT / "assets/demo_source.off")
+    Y = read_mesh(ROOT / "assets/demo_target.off")  # same vertex order: the truth is the identity
+    return X, Y, IsometryProbe(X, Y), OrientationProbe(X)
+
+
+def _conf(demo, p2p):
+    X, Y, iso, ori = demo
+    return map_confidence(X, Y, p2p, isometry=iso, orientation=ori)
+
+
+def test_the_truth_is_trusted(demo):
+    X = demo[0]
+    c = _conf(demo, np.arange(X.n_vertices))
+    assert c.value >= 0.8 and not c.low, c
+    assert set(c.parts) == {"isometry", "orientation"}
+
+
+def test_a_mirror_image_is_not(demo):
+    X, Y = demo[:2]
+    mirror = cKDTree(Y.V).query(Y.V * [-1, 1, 1])[1]  # the demo figure's symmetry: x -> -x
+    c = _conf(demo, mirror[np.arange(X.n_vertices)])
+    assert c.low and c.parts["orientation"] < 0.2 and c.parts["isometry"] > 0.5, c  # distances kept, orientation not
+
+
+def test_a_map_turned_end_for_end_is_not(demo):
+    X, Y = demo[:2]
+    c0 = Y.V.mean(0)
+    turned = cKDTree(Y.V).query((Y.V - c0) * [1, -1, -1] + c0)[1]  # half a turn about x: orientation kept
+    c = _conf(demo, turned)
+    assert c.low and c.parts["isometry"] < 0.6, c  # the figure is blob-like: half its distances survive
+
+
+def test_a_scrambled_map_is_not(demo):
+    X, Y = demo[:2]
+    c = _conf(demo, np.random.default_rng(0).integers(0, Y.n_vertices, X.n_vertices))
+    assert c.low and c.value < 0.2, c
+
+
+def test_confidence_is_in_the_result_and_the_cli_line(tmp_path, capsys):
+    from icskm_core.cli import main
+
+    src, tgt = ROOT / "assets/demo_source.off", ROOT / "assets/demo_target.off"
+    rep = tmp_path / "r.json"
+    assert main(["match", str(src), str(tgt), "-o", str(tmp_path / "m.txt"), "--k", "40", "--iters", "8",
+                 "--report", str(rep), "--no-cache"]) == 0
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last.startswith("confidence ") and "isometry" in last and "orientation" in last
+    import json
+
+    c = json.loads(rep.read_text())["confidence"]
+    assert 0 <= c["value"] <= 1 and c["low"] == (c["value"] < LOW)
+
+
+def test_adaptive_effort_runs_more_only_when_unsure(demo):
+    """max_runs: a confident first run ends the match; a low one gets more runs, and the result says it is low."""
+    from dataclasses import replace
+
+    from icskm_core import PRESETS
+    from icskm_core.pipeline import Phase, match_iter
+
+    X, Y = demo[:2]
+    o = replace(PRESETS["default"], k=30, iters=4, samples=300, k_start=10, max_runs=3)
+
+    def runs(init):
+        events = list(match_iter(X, Y, o, init=init, cache=False, parallel=False))
+        names = [e.name for e in events if isinstance(e, Phase)]
+        return names.count("candidate"), events[-1].payload
+
+    n, conf = runs(np.arange(X.n_vertices))  # started at the truth: sure at once
+    assert n == 1 and not conf.low
+    scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
+    n, conf = runs(scrambled)  # a warm start starts every run: it stays wrong, and says so
+    assert n == 3 and conf.low

@@ -1,0 +1,91 @@
+"""Landmarks are constraints (issue 19): exact in both maps under every preset, drawn in every search,
+and inconsistent pairs reported."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from icskm_core import PRESETS
+from icskm_core.anchors import inconsistent_landmarks, landmark_anchors
+from icskm_core.mesh import Mesh
+from icskm_core.pipeline import match
+from icskm_core.shapes import bend, icosphere
+
+
+@pytest.fixture(scope="module")
+def pair():
+    V, F = icosphere(3)
+    r = 1 + 0.25 * np.sin(3 * V[:, 0] + 1) * np.cos(2 * V[:, 1]) + 0.15 * V[:, 2] ** 3  # no symmetry
+    X = Mesh(V * r[:, None], F, name="x")
+    Y = Mesh(bend(V * r[:, None], 0.6), F, name="y")  # same vertex order: the truth is the identity
+    return X, Y
+
+
+def _small(preset):
+    return replace(PRESETS[preset], k=30, iters=6, samples=300, k_start=min(10, PRESETS[preset].k_start or 30),
+                   polish=min(PRESETS[preset].polish, 1), restarts=min(PRESETS[preset].restarts, 2))
+
+
+@pytest.mark.parametrize("preset", sorted(PRESETS))
+@pytest.mark.parametrize("init", ["landmarks", "auto"])
+def test_every_landmark_maps_to_its_partner_both_ways(pair, preset, init):
+    X, Y = pair
+    rng = np.random.default_rng(3)
+    src = rng.choice(X.n_vertices, 12, replace=False)
+    # partners deliberately off the truth: pinned means pinned, whatever the spectrum says
+    tgt = (src + 7) % Y.n_vertices
+    lm = np.stack([src, tgt], 1)
+    res = match(X, Y, _small(preset), landmarks=lm, init=init, cache=False, parallel=False)
+    np.testing.assert_array_equal(res.p2p_xy[src], tgt)
+    np.testing.assert_array_equal(res.p2p_yx[tgt], src)
+
+
+def test_a_warm_start_keeps_its_landmarks_too(pair):
+    X, Y = pair
+    lm = np.array([[5, 9], [100, 100], [400, 401]])
+    res = match(X, Y, _small("default"), landmarks=lm, init=np.zeros(X.n_vertices, np.int64), cache=False, parallel=False)
+    np.testing.assert_array_equal(res.p2p_xy[lm[:, 0]], lm[:, 1])
+
+
+def test_the_features_draw_a_landmark_neighbourhood_to_its_partner(pair):
+    """A map started wrong everywhere, with landmarks: the features pull the vertices near each landmark in."""
+    X, Y = pair
+    rng = np.random.default_rng(0)
+    src = rng.choice(X.n_vertices, 20, replace=False)
+    lm = np.stack([src, src], 1)
+    near = np.unique(np.concatenate([np.argsort(np.linalg.norm(X.V - X.V[i], axis=1))[1:6] for i in src]))
+    errs = {}
+    for w in (0.0, 1.0):
+        o = replace(_small("default"), landmark_weight=w, iters=3)
+        res = match(X, Y, o, landmarks=lm, init=np.roll(np.arange(X.n_vertices), 57), cache=False, parallel=False)
+        errs[w] = np.linalg.norm(Y.V[res.p2p_xy[near]] - Y.V[near], axis=1).mean()
+    assert errs[1.0] < 0.5 * errs[0.0]
+
+
+def test_a_swapped_pair_is_reported_and_true_pairs_are_not(pair):
+    X, _ = pair
+    Y = Mesh(bend(X.V, 0.3), X.F)  # nearly isometric: the check's premise
+    from icskm_core.geodesic import farthest_point_sampling
+
+    pts = farthest_point_sampling(X.V, 10)
+    good = np.stack([pts, pts], 1)
+    check = inconsistent_landmarks(landmark_anchors(X, Y, good))
+    assert not check.suspect.any(), check.misfit
+    bad = good.copy()
+    bad[[2, 7], 1] = bad[[7, 2], 1]  # two targets swapped
+    check = inconsistent_landmarks(landmark_anchors(X, Y, bad))
+    assert set(np.flatnonzero(check.suspect)) == {2, 7}
+    assert "landmark 3" in check.messages()[0]
+
+
+def test_the_check_is_reported_in_the_result(pair):
+    X, _ = pair
+    Y = Mesh(bend(X.V, 0.3), X.F)
+    from icskm_core.geodesic import farthest_point_sampling
+
+    pts = farthest_point_sampling(X.V, 8)
+    lm = np.stack([pts, pts], 1)
+    lm[[0, 5], 1] = lm[[5, 0], 1]
+    res = match(X, Y, _small("default"), landmarks=lm, init="landmarks", cache=False, parallel=False)
+    assert res.init_info["landmarks"]["inconsistent"] == [0, 5]

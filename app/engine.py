@@ -3,6 +3,7 @@
 The events are what the window shows: ``("phase", text)``, ``("iteration",
 i, n, distortion, p2p_xy, p2p_yx, elapsed, distortion_map, error_map)``,
 ``("evaluation", summary)``, ``("confidence", Confidence)``,
+``("landmarks", pairs, LandmarkCheck)``,
 ``("result", SymmetryResult)``, and, from :class:`EngineProcess`,
 ``("failed", EngineFailure)`` when the engine dies or raises: a failure is
 an event like any other, never an exception out of the relaying thread
@@ -102,6 +103,9 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
                    r.p2p_yx, time.perf_counter() - t_run, *maps_of(r.p2p_yx, last_k))
         elif ev.name == "confidence":
             yield ("confidence", ev.payload)
+        elif ev.name == "anchors":  # which landmark pairs disagree with the others (icskm_core.anchors)
+            yield ("phase", f"{ev.name}: {ev.detail}")
+            yield ("landmarks", ev.payload["anchors"].pairs, ev.payload["check"])
         else:
             if ev.name == "spectrum":
                 spectra.append(ev.payload)

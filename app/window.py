@@ -143,6 +143,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         self._engine = None  # the process the worker relays (app.engine)
         self._running_match = True  # what the worker runs: a match (else the symmetry)
         self.failure = None  # the last run's EngineFailure, if it failed
+        self.landmark_check = None  # (pairs, LandmarkCheck) of the last run's landmarks
         self.confidence = None  # the last run's Confidence
         self._mesh, self._err_mesh, self._actor, self._err_actor = {}, {}, {}, {}
         self._trees = {}
@@ -459,9 +460,21 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     _filling_table = False
 
+    def _suspect_landmarks(self) -> dict:
+        """Rows the last run's consistency check found at odds with the others: {row: message}.
+        Only while the landmarks are the ones checked (an edit makes the check stale)."""
+        if self.landmark_check is None:
+            return {}
+        pairs, check = self.landmark_check
+        current = self.session.landmark_array()
+        if current.shape != pairs.shape or not np.array_equal(current, pairs):
+            return {}
+        return dict(zip(np.flatnonzero(check.suspect).tolist(), check.messages()))
+
     def _refresh_landmarks(self):
         lm = self.session.landmarks
         n = max(len(lm.source), len(lm.target))
+        suspect = self._suspect_landmarks()
         self._filling_table = True
         self.table.setRowCount(n)
         for i in range(n):
@@ -471,6 +484,9 @@ class StudioWindow(QtWidgets.QMainWindow):
                 it = QtWidgets.QTableWidgetItem(val)
                 if c != 3:
                     it.setFlags(it.flags() & ~QtCore.Qt.ItemFlag.ItemIsEditable)
+                if i in suspect:
+                    it.setBackground(QtGui.QColor(255, 200, 190))
+                    it.setToolTip(suspect[i])
                 self.table.setItem(i, c, it)
         self._filling_table = False
         for side, view, picks in (("source", self.view_source, lm.source), ("target", self.view_target, lm.target)):
@@ -903,6 +919,10 @@ class StudioWindow(QtWidgets.QMainWindow):
             return
         if item[0] == "confidence":
             self.confidence = item[1]
+            return
+        if item[0] == "landmarks":
+            self.landmark_check = (np.asarray(item[1]), item[2])
+            self._refresh_landmarks()
             return
         if item[0] == "evaluation":
             self.evaluation = item[1]

@@ -16,6 +16,7 @@ flagged) on the *other* classes, scored on this one.  A plot of confidence
 against % within 0.05 (``confidence.png``).
 
 Usage: python benchmarks/confidence_calibration.py OUT_DIR [--jobs 2] [--sets tosca,scape,stress] [--preset default]
+       [--set OPTION=VALUE ...] [--label NAME]
 """
 
 from __future__ import annotations
@@ -72,7 +73,7 @@ def run_one(task: dict) -> dict:
 
     with threadpool_limits(1):
         X, Y = read_mesh(task["source"]), read_mesh(task["target"])
-        o = replace(PRESETS[task["preset"]], max_runs=1)
+        o = replace(PRESETS[task["preset"]], **{"max_runs": 1, **task.get("overrides", {})})
         t = time.perf_counter()
         r = match(X, Y, o, parallel=False)
         seconds = time.perf_counter() - t
@@ -81,7 +82,11 @@ def run_one(task: dict) -> dict:
         s = summarise(geodesic_errors(Y, r.p2p_xy, truth[pts], pts))
         sx, sy = compute_spectra([X, Y], 50, parallel=False)
         residual = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, r.p2p_xy, r.p2p_yx)
+        from icskm_core.confidence import IsometryProbe
+
+        absolute = IsometryProbe(X, Y, seed=o.seed).kept(r.p2p_xy, stretch=0.0)  # the rule without the stretch
     return {**task, "summary": s, "confidence": r.confidence.as_dict(), "pullback_residual": residual,
+            "isometry_absolute": absolute,
             "seconds": seconds, "timings": r.timings}
 
 
@@ -108,6 +113,7 @@ def analyse(rows: list[dict]) -> dict:
     out = {"auc": {"confidence": auc([r["confidence"]["value"] for r in rows], labels),
                    "isometry": auc([r["confidence"]["isometry"] for r in rows], labels),
                    "orientation": auc([r["confidence"]["orientation"] for r in rows], labels),
+                   "isometry without the stretch": auc([r["isometry_absolute"] for r in rows], labels),
                    "pullback_residual (lower)": auc([-r["pullback_residual"] for r in rows], labels)}}
     cost = lambda c: 2 * c["wrong_silent"] + c["right_flagged"]  # noqa: E731
     loco = {}
@@ -161,17 +167,25 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--sets", default="tosca,scape,stress")
     ap.add_argument("--preset", default="default")
+    ap.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
+                    help="override an option of the preset (e.g. init_rank=isometry, max_runs=3); the label names it")
+    ap.add_argument("--label", help="name of this configuration (default: the preset and the overrides)")
     a = ap.parse_args()
+    overrides = {}
+    for kv in a.set:
+        k, v = kv.split("=", 1)
+        overrides[k] = int(v) if v.isdigit() else float(v) if v.replace(".", "", 1).isdigit() else v
+    label = a.label or "_".join([a.preset] + [f"{k}-{v}" for k, v in overrides.items()])
     out = Path(a.out)
     folder = out / "confidence"
     folder.mkdir(parents=True, exist_ok=True)
-    rows_file = folder / f"rows_{a.preset}.jsonl"
+    rows_file = folder / f"rows_{label}.jsonl"
     done = {}
     if rows_file.exists():
         for ln in rows_file.read_text().splitlines():
             r = json.loads(ln)
             done[r["key"]] = r
-    tasks = tasks_for(a.sets.split(","), out, a.preset)
+    tasks = [dict(t, overrides=overrides, label=label) for t in tasks_for(a.sets.split(","), out, a.preset)]
     todo = [t for t in tasks if t["key"] not in done]
     print(f"{len(tasks)} pairs, {len(todo)} to run", file=sys.stderr)
     with ProcessPoolExecutor(a.jobs) as pool, open(rows_file, "a") as f:
@@ -184,8 +198,8 @@ def main() -> None:
                   f"{r['confidence']['value']:.2f} ({r['seconds']:.0f}s)", file=sys.stderr)
     rows = [done[t["key"]] for t in tasks]
     result = analyse(rows)
-    write_json(folder / f"summary_{a.preset}.json", {"machine": machine(), **result, "rows": rows})
-    plot(rows, folder / f"confidence_{a.preset}.png")
+    write_json(folder / f"summary_{label}.json", {"machine": machine(), "label": label, **result, "rows": rows})
+    plot(rows, folder / f"confidence_{label}.png")
     print(json.dumps(result, indent=1))
 
 

@@ -42,9 +42,9 @@ def _checksum(*arrays) -> str:
     return h.hexdigest()
 
 
-def load_spectrum(key: str, n: int, k: int):
-    from .spectrum import Spectrum
-
+def load_spectrum(key: str, n: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float] | None:
+    """``(evals (k,), evecs (n, k), mass (n,), scale)`` stored under ``key``, or None (absent or corrupt:
+    a corrupt entry is deleted).  An array store: :mod:`icskm_core.spectrum` builds the Spectrum."""
     path = cache_dir() / f"{key}.npz"
     if not path.exists():
         return None
@@ -63,15 +63,16 @@ def load_spectrum(key: str, n: int, k: int):
         except OSError:
             pass
         return None
-    return Spectrum(evals, evecs, mass, scale, {"laplacian": 0.0, "eigen": 0.0}, from_cache=True)
+    return evals, evecs, mass, scale
 
 
-def store_spectrum(key: str, spec) -> None:
+def store_spectrum(key: str, evals: np.ndarray, evecs: np.ndarray, mass: np.ndarray, scale: float) -> None:
+    """Store the arrays under ``key`` (atomic; a cache that cannot be written only logs)."""
     from .io import atomic_write_bytes
 
     buf = io.BytesIO()
-    np.savez(buf, evals=spec.evals, evecs=spec.evecs, mass=spec.mass, scale=np.float64(spec.scale),
-             checksum=np.str_(_checksum(spec.evals, spec.evecs, spec.mass)))
+    np.savez(buf, evals=evals, evecs=evecs, mass=mass, scale=np.float64(scale),
+             checksum=np.str_(_checksum(evals, evecs, mass)))
     try:
         atomic_write_bytes(cache_dir() / f"{key}.npz", buf.getvalue())
     except Exception as exc:  # a read-only cache folder must not fail the computation

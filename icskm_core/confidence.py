@@ -7,8 +7,12 @@ between them that is right keeps two things a wrong one breaks:
   evenly spread source points to every other source point, compared with
   the distances between their images.  A map turned end for end or front
   to back, or one that folds a limb onto another, tears them.  The part is
-  the share of (source point, vertex) pairs whose distance is kept within
-  :data:`KEPT` x sqrt(area), the protocol's own scale.
+  the share of (source point, vertex) pairs whose distance ``d`` is kept
+  within ``KEPT + STRETCH x d`` (sqrt(area) units): the protocol's own
+  scale, plus the stretch of a real body between poses.  Measured on the
+  ground-truth maps of six development pairs, an absolute 0.05 alone kept
+  only 47 % (cat0 -> cat6) to 92 % of the distances of a map that is right;
+  with the stretch 82 % to 100 %.
 - **orientation** (:class:`~icskm_core.orientation.OrientationProbe`): a
   mirror image keeps every distance (an intrinsic symmetry is an isometry)
   but reverses orientation.  The part is ``(score + 1) / 2``.
@@ -29,10 +33,11 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Confidence", "IsometryProbe", "map_confidence", "KEPT", "LOW", "HINT"]
+__all__ = ["Confidence", "IsometryProbe", "map_confidence", "KEPT", "STRETCH", "LOW", "HINT"]
 
-#: a distance is kept when it changes by less than this (sqrt(area) units)
+#: a distance d is kept when it changes by less than KEPT + STRETCH * d (sqrt(area) units)
 KEPT = 0.05
+STRETCH = 0.1
 #: below this the confidence is low: the CLI and the studio say so
 LOW = 0.5
 HINT = "add 3 to 5 landmarks where the map looks wrong (icskm match ... --landmarks FILE, or in the studio)"
@@ -72,8 +77,9 @@ class IsometryProbe:
     """Geodesic distances from ``n_sources`` evenly spread source points, kept for scoring maps.
 
     :meth:`kept` scores a map X -> Y: the share of pairs (source point s,
-    sample vertex x) with ``|d_X(s, x) - d_Y(f(s), f(x))| < KEPT``.  Solving
-    on the target costs ``n_sources`` heat-method solves per map.
+    sample vertex x) with ``|d_X(s, x) - d_Y(f(s), f(x))| < KEPT + STRETCH d``
+    (``d`` the mean of the two distances).  Solving on the target costs
+    ``n_sources`` heat-method solves per map (fewer when images repeat).
     """
 
     def __init__(self, mesh_x, mesh_y, *, n_sources: int = 16, n_samples: int = 2000, seed: int = 0):
@@ -87,17 +93,28 @@ class IsometryProbe:
         self._solver_y = DistanceSolver(mesh_y.V, mesh_y.F)
         self._scale_y = np.sqrt(mesh_y.area)
         self.rows = np.unique(np.concatenate([self.sources, self.samples]))
+        self._cache_y: dict[int, np.ndarray] = {}  # distance fields from target vertices already solved
 
-    def kept(self, p2p_xy: np.ndarray) -> float:
-        """Share of the sampled distances the map keeps within :data:`KEPT`."""
+    def kept(self, p2p_xy: np.ndarray, stretch: float = STRETCH) -> float:
+        """Share of the sampled distances the map keeps (see the class docstring)."""
         p2p_xy = np.asarray(p2p_xy)
-        img_s, img_x = p2p_xy[self.sources], p2p_xy[self.samples]
-        cache: dict[int, np.ndarray] = {}
+        return self._kept(p2p_xy[self.sources], p2p_xy[self.samples], stretch)
+
+    def kept_at(self, images: np.ndarray, stretch: float = STRETCH) -> float:
+        """:meth:`kept` from the images of :attr:`rows` only (``images[i]`` is the target vertex of ``rows[i]``)."""
+        where = np.searchsorted(self.rows, np.concatenate([self.sources, self.samples]))
+        img = np.asarray(images)[where]
+        return self._kept(img[: len(self.sources)], img[len(self.sources):], stretch)
+
+    def _kept(self, img_s: np.ndarray, img_x: np.ndarray, stretch: float) -> float:
         kept = 0
         for r, y in enumerate(img_s.tolist()):
-            if y not in cache:
-                cache[y] = self._solver_y.from_vertex(y) / self._scale_y
-            kept += int(np.count_nonzero(np.abs(cache[y][img_x] - self._Dx[r]) < KEPT))
+            if y not in self._cache_y:
+                if len(self._cache_y) > 256:
+                    self._cache_y.clear()
+                self._cache_y[y] = self._solver_y.from_vertex(y) / self._scale_y
+            dy, dx = self._cache_y[y][img_x], self._Dx[r]
+            kept += int(np.count_nonzero(np.abs(dy - dx) < KEPT + stretch * 0.5 * (dx + dy)))
         return kept / self._Dx.size
 
 

@@ -107,6 +107,11 @@ class Options:
         in (a tail folded onto a leg in some runs, not in others); 1 = a
         single run (the paper).  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
+    init_rank : {"distortion", "isometry"}
+        How the automatic init ranks its orientation-preserving candidates:
+        by the kernel distortion of their short probe, or by the share of
+        geodesic distances their maps keep
+        (:func:`~icskm_core.init.automatic_start`).
     max_runs : int
         Adaptive effort: after the ``restarts`` runs, more runs (the same
         kinds of start) are made while the best run's confidence
@@ -139,6 +144,7 @@ class Options:
     landmark_width: float = 0.1
     landmark_rule: str = "fixed"
     restarts: int = 1
+    init_rank: str = "distortion"
     max_runs: int = 1
     polish: int = 0
     seed: int = 0
@@ -149,6 +155,8 @@ class Options:
             raise ValueError(f"method must be 'icskm' or 'icp', got {self.method!r}")
         if self.dense_nn not in ("exact", "ivf"):
             raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
+        if self.init_rank not in ("distortion", "isometry"):
+            raise ValueError(f"init_rank must be 'distortion' or 'isometry', got {self.init_rank!r}")
         if self.landmark_rule not in ("fixed", "count"):
             raise ValueError(f"landmark_rule must be 'fixed' or 'count', got {self.landmark_rule!r}")
         if self.sampling not in SAMPLING:

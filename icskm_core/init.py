@@ -220,7 +220,7 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, **kwargs) -> tuple[np.ndarray, dic
 
 def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
                     distortion_slack: float = 1.5, confident: float = CONFIDENT, n_finalists: int = 4, screen_points: int = 2000,
-                    probe_points: int = 12000, extend: int = 4) -> tuple[Start, dict]:
+                    probe_points: int = 12000, extend: int = 4, isometry=None) -> tuple[Start, dict]:
     """Initial map with no landmarks.
 
     1. *Screen* every sign pattern of the first ``k0`` eigenfunctions (2^k0
@@ -244,7 +244,11 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
 
     Orientation (:class:`OrientationProbe`) is what separates a map from its
     mirror image on intrinsically symmetric shapes; the kernel distortion
-    ranks the orientation-preserving candidates.
+    ranks the orientation-preserving candidates, or, given ``isometry`` (an
+    :class:`~icskm_core.confidence.IsometryProbe`), the share of geodesic
+    distances each candidate's map keeps: a human turned front to back or
+    end for end can fit the kernels of a short probe as well as the true
+    map, but it tears distances.
 
     Returns
     -------
@@ -301,7 +305,20 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
         seen = {r["signs"].tobytes() for r in finalists}
         finalists += [r for r in sorted(grown, key=lambda r: r["distortion"]) if r["signs"].tobytes() not in seen][:n_finalists]
     results = [try_C(r["C0"], "signs") for r in finalists]
-    best = _select(results, distortion_slack, confident)
+
+    def kept(r):  # the share of distances the candidate's map keeps (its images among the probe's target subset)
+        if "isometry" not in r:
+            r["isometry"] = isometry.kept_at(T_probe[map_from_C(r["C"], spec_x.evecs, spec_y.evecs[T_probe],
+                                                                rows=isometry.rows)])
+        return r["isometry"]
+
+    def select(cands):
+        if isometry is None:
+            return _select(cands, distortion_slack, confident)
+        sure = [r for r in cands if r["orientation"] >= confident]
+        return max(sure, key=kept) if sure else _select(cands, distortion_slack, confident)
+
+    best = select(results)
     if best["orientation"] < confident:
         pairs = near_degenerate_pairs(spec_x.evals[: k0 + 1], spec_y.evals[: k0 + 1])
         n0 = len(results)
@@ -313,7 +330,7 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
                     results.append(try_C(C0, f"block {i},{i + 1}"))
         log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
                  best["orientation"], len(results) - n0, pairs)
-        best = _select(results, distortion_slack, confident)
+        best = select(results)
     start = Start(C=np.array(best["C"]), alternatives=_alternatives(results, best, mesh_y, spec_x, spec_y, T_probe,
                                                                     probe.rows, distortion_slack, confident))
     flipped = False
@@ -333,7 +350,8 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
                          "symmetry (orientation now %.2f)", lowest["orientation"], score)
     info = {"screened": len(screened), "mirrored_by_target_symmetry": flipped, "alternatives": len(start.alternatives),
             "candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"],
-                            "distortion": r["distortion"]} for r in results],
+                            "distortion": r["distortion"], **({"isometry": r["isometry"]} if "isometry" in r else {})}
+                           for r in results],
             "chosen": best["signs"].tolist()}
     log.info("automatic init: %d patterns screened, %d probed; chosen %s, orientation %.2f distortion %.3g",
              len(screened), len(results), best["label"], best["orientation"], best["distortion"])

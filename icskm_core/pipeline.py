@@ -167,6 +167,11 @@ def match_iter(
         yield Phase("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent", time.perf_counter() - t,
                     {"anchors": anchors, "check": check})
 
+    isometry = _Lazy(lambda: IsometryProbe(mesh_x, mesh_y, seed=options.seed))
+
+    def init_isometry():
+        return isometry() if options.init_rank == "isometry" else None
+
     t = time.perf_counter()
     info: dict = {}
     if isinstance(init, np.ndarray):
@@ -175,7 +180,7 @@ def match_iter(
         C0 = _init.landmark_fmap(mesh_x, mesh_y, sx, sy, lm, distances=(anchors.D_x, anchors.D_y))
         start, info["kind"] = _init.Start(C=C0), "landmarks"
     else:
-        start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed)
+        start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed, isometry=init_isometry())
         info.update(auto, kind="auto")
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
@@ -187,7 +192,6 @@ def match_iter(
     n_runs, budget = options.restarts, max(options.restarts, options.max_runs)
     scored = budget > 1
     probe = OrientationProbe(mesh_x, seed=options.seed) if scored or confidence else None
-    isometry = _Lazy(lambda: IsometryProbe(mesh_x, mesh_y, seed=options.seed))
     best = None  # (key, run, last state, maps, confidence)
     runs_done = 0
     for run, run_start in enumerate(start.runs(budget)):
@@ -198,7 +202,8 @@ def match_iter(
         run_options = replace(options, seed=options.seed + run)
         if run > len(start.alternatives) and isinstance(init, str) and init in ("auto", "landmarks"):
             t = time.perf_counter()
-            run_start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=run_options.seed)
+            run_start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=run_options.seed,
+                                                    isometry=init_isometry())
             run_start = replace(run_start, alternatives=())
             yield Phase("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
                         {"start": run_start, "info": auto})

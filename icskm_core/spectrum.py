@@ -493,9 +493,11 @@ def _cached(mesh, k: int) -> Spectrum | None:
     from . import cache as _cache
 
     hit = _cache.load_spectrum(_cache.spectrum_key(mesh.fingerprint, k, SPECTRUM_VERSION), mesh.n_vertices, k)
-    if hit is not None:
-        log.info("%s: spectrum (k=%d) from cache", mesh.name, k)
-    return hit
+    if hit is None:
+        return None
+    log.info("%s: spectrum (k=%d) from cache", mesh.name, k)
+    evals, evecs, mass, scale = hit
+    return Spectrum(evals, evecs, mass, scale, {"laplacian": 0.0, "eigen": 0.0}, from_cache=True)
 
 
 def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | None = 70,
@@ -539,7 +541,7 @@ def compute_spectrum(mesh, k: int = 200, *, cache: bool = True, window: int | No
         evecs, mass = _extend(mesh, core, evecs, mass)
     spec = Spectrum(evals, evecs, mass, float(scale), {"laplacian": t1 - t0, "eigen": t2 - t1})
     if cache:
-        _cache.store_spectrum(key, spec)
+        _cache.store_spectrum(key, spec.evals, spec.evecs, spec.mass, spec.scale)
     return spec
 
 

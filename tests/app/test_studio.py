@@ -443,3 +443,21 @@ def test_a_source_with_vertex_colours_is_its_own_texture(window, qtbot, tmp_path
     np.testing.assert_array_equal(window._mesh["source"].point_data["rgb"], want)
     _run(window, qtbot)
     np.testing.assert_array_equal(window._mesh["target"].point_data["rgb"], want[window.session.p2p_yx])
+
+
+def test_landmarks_at_odds_with_the_others_are_marked_in_the_table(window, qtbot, tmp_path):
+    """A swapped pair (issue 19): after a run its two rows are marked, with the reason as a tooltip."""
+    from icskm_core.geodesic import farthest_point_sampling
+
+    pts = farthest_point_sampling(window.session.source.V, 10)
+    tgt = pts.copy()
+    tgt[[2, 7]] = tgt[[7, 2]]
+    f = tmp_path / "lm.txt"
+    f.write_text("".join(f"{i} {j}\n" for i, j in zip(pts, tgt)))
+    assert window.load_landmarks(f)
+    _run(window, qtbot)
+    marked = [r for r in range(window.table.rowCount()) if window.table.item(r, 1).toolTip()]
+    assert marked == [2, 7]
+    assert "swapped pair" in window.table.item(2, 1).toolTip()
+    window.session.delete(0)  # an edit: the check no longer applies
+    assert not any(window.table.item(r, 1).toolTip() for r in range(window.table.rowCount()))

@@ -40,12 +40,15 @@ def test_a_mirror_image_is_not(demo):
     assert c.low and c.parts["orientation"] < 0.2 and c.parts["isometry"] > 0.5, c  # distances kept, orientation not
 
 
-def test_a_map_turned_end_for_end_is_not(demo):
+def test_a_folded_map_is_not(demo):
+    """The upper half of the figure laid onto the lower half: distances across the fold are torn."""
     X, Y = demo[:2]
-    c0 = Y.V.mean(0)
-    turned = cKDTree(Y.V).query((Y.V - c0) * [1, -1, -1] + c0)[1]  # half a turn about x: orientation kept
-    c = _conf(demo, turned)
-    assert c.low and c.parts["isometry"] < 0.6, c  # the figure is blob-like: half its distances survive
+    z0 = np.median(Y.V[:, 2])
+    folded = Y.V.copy()
+    up = folded[:, 2] > z0
+    folded[up, 2] = 2 * z0 - folded[up, 2]
+    c = _conf(demo, cKDTree(Y.V).query(folded)[1])
+    assert c.low and c.parts["isometry"] < 0.8, c
 
 
 def test_a_scrambled_map_is_not(demo):

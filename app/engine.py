@@ -58,6 +58,7 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
     from icskm_core.icskm import IterationState, maps_from_C
 
     spectra = []
+    landmark_anchors = []
     last_distortion, last_k, last_map, t_run = float("nan"), opts.k, None, time.perf_counter()
     anchors = np.random.default_rng(0).choice(target.n_vertices, size=min(300, target.n_vertices), replace=False)
 
@@ -84,7 +85,8 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
     for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
         if isinstance(ev, IterationState):
             if len(spectra) == 2:  # the display needs every iteration's dense maps: the fast search
-                p2p_xy, p2p_yx = maps_from_C(np.asarray(ev.C), spectra[0].evecs, spectra[1].evecs, method="ivf")
+                p2p_xy, p2p_yx = maps_from_C(np.asarray(ev.C), spectra[0].evecs, spectra[1].evecs, method="ivf",
+                                             anchors=landmark_anchors[0] if landmark_anchors else None)
             else:
                 p2p_xy, p2p_yx = ev.maps()
             last_distortion, last_k, last_map = ev.distortion, ev.k, p2p_xy
@@ -104,6 +106,7 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
         elif ev.name == "confidence":
             yield ("confidence", ev.payload)
         elif ev.name == "anchors":  # which landmark pairs disagree with the others (icskm_core.anchors)
+            landmark_anchors.append(ev.payload["anchors"])  # every frame's maps go through the landmarks
             yield ("phase", f"{ev.name}: {ev.detail}")
             yield ("landmarks", ev.payload["anchors"].pairs, ev.payload["check"])
         else:

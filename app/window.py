@@ -24,6 +24,7 @@ from icskm_core import PRESETS, InputError
 from icskm_core.icskm import Options
 from icskm_core.kernels import parse_kernel
 
+from .camera import AXES, bounding_sphere, fit_distance, guess_view, relative_camera
 from .engine import EngineProcess, frame_count, frame_label, match_events, symmetry_events
 from .drag import LandmarkDrag
 from .lod import LOD_MIN_TRIANGLES, Proxy
@@ -38,6 +39,9 @@ LARGE_MESH = 100_000
 # seconds: a run's updates draw a large target's stand-in when one full frame takes longer (a GPU draws david
 # in 1-3 ms; Mesa's llvmpipe on the 2-core VM in about 27 ms, 45-65 ms per update with the colours)
 RUN_FRAME_BUDGET = 0.015
+#: the side panels' share of the window's width at the start, and their narrowest
+PANEL_SHARE = 0.24
+PANEL_MIN_WIDTH = 240
 #: seconds after Cancel within which the window is ready again, whatever the engine does
 CANCEL_WITHIN = 2.0
 
@@ -158,7 +162,15 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.evaluate_runs = True
         self.run_stand_in = None  # the last run's updates drew the target's stand-in: why (full frame ms) and its size
         self.setWindowTitle("ICSKM Studio")
-        self.resize(1500, 850)
+        self.view_up: str | None = None  # "+X", "+Y", "+Z", or None: guessed from each mesh (app.camera)
+        self._linked = False
+        self._closed = False
+        screen = QtGui.QGuiApplication.primaryScreen()
+        avail = screen.availableGeometry() if screen is not None else None
+        if avail is not None and avail.width() > 0:  # a size that fits the screen, at most 1600 x 1000
+            self.resize(min(1600, int(0.94 * avail.width())), min(1000, int(0.9 * avail.height())))
+        else:
+            self.resize(1500, 900)
         self.setAcceptDrops(True)
 
         split = QtWidgets.QSplitter()
@@ -171,8 +183,12 @@ class StudioWindow(QtWidgets.QMainWindow):
         self.setCentralWidget(split)
         self._build_panels()
         self._build_menu()
+        self._build_view_menu()
         self.statusBar().showMessage("right-click a surface to place a landmark; left-drag a landmark to move it")
 
+        # the views take most of the window: the panels start at PANEL_SHARE of its width
+        self.resizeDocks([self.panels], [max(PANEL_MIN_WIDTH, int(PANEL_SHARE * self.width()))],
+                         QtCore.Qt.Orientation.Horizontal)
         self._cam_observers = []
         self.link_cameras(True)
         for view in (self.view_source, self.view_target):
@@ -199,10 +215,14 @@ class StudioWindow(QtWidgets.QMainWindow):
     # ------------------------------------------------------------- panels
     def _build_panels(self):
         tabs = QtWidgets.QTabWidget()
+        tabs.setMinimumWidth(PANEL_MIN_WIDTH)
         dock = QtWidgets.QDockWidget("Studio", self)
+        dock.setObjectName("panels")
         dock.setWidget(tabs)
-        dock.setFeatures(QtWidgets.QDockWidget.DockWidgetFeature.NoDockWidgetFeatures)
+        f = QtWidgets.QDockWidget.DockWidgetFeature
+        dock.setFeatures(f.DockWidgetMovable | f.DockWidgetFloatable | f.DockWidgetClosable)
         self.addDockWidget(QtCore.Qt.DockWidgetArea.RightDockWidgetArea, dock)
+        self.panels = dock
 
         # landmarks
         lm = QtWidgets.QWidget()
@@ -301,10 +321,43 @@ class StudioWindow(QtWidgets.QMainWindow):
         tabs.addTab(view, "View")
         self.tabs = tabs
 
+    def _build_view_menu(self):
+        m = self.menuBar().addMenu("&View")
+        a = m.addAction("Reset view")
+        a.setShortcut(QtGui.QKeySequence("R"))
+        a.triggered.connect(self.reset_view)
+        self.reset_view_action = a
+        panels = self.panels.toggleViewAction()
+        panels.setText("Panels")
+        panels.setShortcut(QtGui.QKeySequence("F9"))
+        m.addAction(panels)
+        self.addAction(panels)
+        up = m.addMenu("View up")
+        group = QtGui.QActionGroup(self)
+        for name in ("auto", *AXES):
+            act = up.addAction(name)
+            act.setCheckable(True)
+            act.setChecked(name == "auto")
+            group.addAction(act)
+            act.triggered.connect(lambda _=False, n=name: self.set_view_up(None if n == "auto" else n))
+        m.addSeparator()
+        m.addAction("Run", QtGui.QKeySequence("Ctrl+Return")).triggered.connect(self.start_run)
+        m.addAction("Cancel run", QtGui.QKeySequence("Escape")).triggered.connect(self.cancel_run)
+        self._shortcuts_everywhere()
+
+    def _shortcuts_everywhere(self):
+        """Every menu shortcut works wherever the focus is (a 3D view takes the keyboard focus, and a
+        floating panel is a window of its own); a modal dialog still shadows them."""
+        for menu in self.menuBar().findChildren(QtWidgets.QMenu):
+            for act in menu.actions():
+                if not act.shortcut().isEmpty():
+                    act.setShortcutContext(QtCore.Qt.ShortcutContext.ApplicationShortcut)
+        self.panels.toggleViewAction().setShortcutContext(QtCore.Qt.ShortcutContext.ApplicationShortcut)
+
     def _build_menu(self):
         m = self.menuBar().addMenu("&File")
-        for side in ("source", "target"):
-            m.addAction(f"Open {side}...").triggered.connect(lambda _=False, s=side: self._open_dialog(s))
+        for side, key in (("source", "Ctrl+O"), ("target", "Ctrl+Shift+O")):
+            m.addAction(f"Open {side}...", QtGui.QKeySequence(key)).triggered.connect(lambda _=False, s=side: self._open_dialog(s))
         self.recent_menu = m.addMenu("Recent files")
         self._fill_recent()
         m.addSeparator()
@@ -313,7 +366,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         m.addAction("Save landmarks...", QtGui.QKeySequence.StandardKey.Save).triggered.connect(self._save_landmarks)
         m.addSeparator()
         m.addAction("Export map...").triggered.connect(self._save_map)
-        m.addAction("Screenshot...").triggered.connect(self._screenshot_dialog)
+        m.addAction("Screenshot...", QtGui.QKeySequence("Ctrl+Shift+S")).triggered.connect(self._screenshot_dialog)
         m.addAction("Export iteration frames...").triggered.connect(self._export_frames_dialog)
         m.addSeparator()
         m.addAction("Quit", QtGui.QKeySequence.StandardKey.Quit).triggered.connect(self.close)
@@ -530,17 +583,61 @@ class StudioWindow(QtWidgets.QMainWindow):
 
     # ------------------------------------------------------------- views
     def link_cameras(self, on: bool):
+        """Linked views turn and zoom together, each framing its own mesh (:func:`app.camera.relative_camera`)."""
         for view, obs in self._cam_observers:
             view.iren.remove_observer(obs)
         self._cam_observers = []
+        self._linked = on
         if on:
-            self.view_target.renderer.camera = self.view_source.renderer.camera
             for a, b in ((self.view_source, self.view_target), (self.view_target, self.view_source)):
-                obs = a.iren.add_observer("InteractionEvent", lambda *_, v=b: v.render())
+                obs = a.iren.add_observer("InteractionEvent", lambda *_, a=a, b=b: self._follow(a, b))
                 self._cam_observers.append((a, obs))
-        else:
-            self.view_target.renderer.camera = self.view_source.renderer.camera.copy()
-        self.view_target.render()
+            self._follow(self.view_source, self.view_target)
+
+    def _side_of(self, view) -> str:
+        return "source" if view is self.view_source else "target"
+
+    def _follow(self, leader, follower):
+        """``follower``'s camera framing its mesh as ``leader``'s frames its own."""
+        a, b = getattr(self.session, self._side_of(leader)), getattr(self.session, self._side_of(follower))
+        if a is None or b is None:
+            return
+        cam = leader.camera
+        pos, focal, up = relative_camera(cam.position, cam.focal_point, cam.up, bounding_sphere(a.V), bounding_sphere(b.V))
+        fc = follower.camera
+        fc.position, fc.focal_point, fc.up = tuple(pos), tuple(focal), tuple(up)
+        fc.view_angle = cam.view_angle
+        follower.renderer.ResetCameraClippingRange()
+        follower.render()
+
+    def reset_view(self):
+        """Each view looks at its mesh upright and from the front (:func:`app.camera.guess_view`), fitted;
+        linked views then follow the source's direction."""
+        if self._closed:
+            return
+        for view in (self.view_source, self.view_target):
+            mesh = getattr(self.session, self._side_of(view))
+            if mesh is None:
+                continue
+            front, up = guess_view(mesh.V, self.view_up)
+            sph = bounding_sphere(mesh.V)
+            w, h = view.window_size
+            aspect = w / h if w > 1 and h > 1 else 1.0  # not laid out yet: showEvent fits again
+            d = 1.05 * fit_distance(sph.radius, view.camera.view_angle, aspect)
+            view.camera.focal_point = tuple(sph.center)
+            view.camera.position = tuple(sph.center + d * front)
+            view.camera.up = tuple(up)
+            view.renderer.ResetCameraClippingRange()
+            view.render()
+        if self._linked and self.session.source is not None:
+            self._follow(self.view_source, self.view_target)
+
+    def set_view_up(self, axis: str | None):
+        """Up for both views: one of +X/+Y/+Z, or None to guess it from each mesh."""
+        if axis is not None and axis not in AXES:
+            raise ValueError(axis)
+        self.view_up = axis
+        self.reset_view()
 
     def _set_lod(self, on: bool, reason: str = "camera"):
         """Large meshes drawn as their coarse stand-ins (``app.lod``) while any reason holds: a camera or a
@@ -626,8 +723,7 @@ class StudioWindow(QtWidgets.QMainWindow):
             self._proxy[side] = px
         view.add_text(f"{side}: {mesh.name} ({mesh.n_vertices} vertices)", font_size=9, name="title")
         self._apply_mode()
-        view.reset_camera()
-        view.render()
+        self.reset_view()
 
     def _texture(self) -> np.ndarray:
         """The source's per-vertex texture (computed once per source mesh)."""
@@ -1042,6 +1138,7 @@ class StudioWindow(QtWidgets.QMainWindow):
         super().showEvent(event)
         if not self._gl_tuned:
             self._gl_tuned = True
+            QtCore.QTimer.singleShot(0, self.reset_view)  # the views have their sizes now: fit them
             # Multisampling costs a software renderer several times per frame (david12's view under llvmpipe on
             # the 2-core VM, the machine busy: 240-470 ms per update with 4 samples, 76-80 ms without).
             for view in (self.view_source, self.view_target):
@@ -1050,6 +1147,7 @@ class StudioWindow(QtWidgets.QMainWindow):
                     log.info("software OpenGL: multisampling off")
 
     def closeEvent(self, event):
+        self._closed = True
         if self._worker is not None:
             self._worker.quit()
             if self._engine is not None:

@@ -170,6 +170,9 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                     help="override an option of the preset (e.g. init_rank=isometry, max_runs=3); the label names it")
     ap.add_argument("--label", help="name of this configuration (default: the preset and the overrides)")
+    ap.add_argument("--reuse-confident", metavar="LABEL",
+                    help="with only max_runs overridden: take the rows of LABEL whose single run was confident "
+                         "(adaptive effort stops after a confident first run, so the result is that run)")
     a = ap.parse_args()
     overrides = {}
     for kv in a.set:
@@ -186,6 +189,16 @@ def main() -> None:
             r = json.loads(ln)
             done[r["key"]] = r
     tasks = [dict(t, overrides=overrides, label=label) for t in tasks_for(a.sets.split(","), out, a.preset)]
+    if a.reuse_confident:
+        if set(overrides) - {"max_runs"}:
+            raise SystemExit("--reuse-confident applies when only max_runs is overridden")
+        from icskm_core.confidence import LOW
+
+        base = folder / f"rows_{a.reuse_confident}.jsonl"
+        for ln in base.read_text().splitlines():
+            r = json.loads(ln)
+            if r["confidence"]["value"] >= LOW and r["key"] not in done:
+                done[r["key"]] = dict(r, overrides=overrides, label=label, reused_from=a.reuse_confident)
     todo = [t for t in tasks if t["key"] not in done]
     print(f"{len(tasks)} pairs, {len(todo)} to run", file=sys.stderr)
     with ProcessPoolExecutor(a.jobs) as pool, open(rows_file, "a") as f:

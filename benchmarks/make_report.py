@@ -424,6 +424,9 @@ def main() -> None:
               "the memory figure is the peak of the whole process tree (the two spectra are solved in two processes).", ""]
     (ROOT / "BENCHMARKS.md").write_text("\n".join(L) + "\n")
     print(f"wrote {ROOT / 'BENCHMARKS.md'}")
+    import report_generalisation
+
+    report_generalisation.write(bench)  # the block on generalisation, confidence and landmarks
 
 
 if __name__ == "__main__":

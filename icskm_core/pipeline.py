@@ -190,6 +190,8 @@ def match_iter(
     # a warm start (a given map) starts each run the same way.  Past options.restarts, more runs are
     # made only while the best run's confidence is low, up to options.max_runs (adaptive effort).
     n_runs, budget = options.restarts, max(options.restarts, options.max_runs)
+    if not isinstance(init, str):
+        budget = n_runs  # a given map starts every run: more runs would start from it again
     scored = budget > 1
     probe = OrientationProbe(mesh_x, seed=options.seed) if scored or confidence else None
     best = None  # (key, run, last state, maps, confidence)
@@ -232,16 +234,16 @@ def match_iter(
                         f"confidence {conf.value:.2f}", time.perf_counter() - t,
                         {"run": run, "score": score, "orientation": orientation, "confidence": conf})
             # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
-            # well as the map wanted); then the smoothest
-            key = (conf.low, orientation < CONFIDENT, score)
+            # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
+            # development pairs), among unsure ones the most confident
+            key = (conf.low, orientation < CONFIDENT, -conf.value if conf.low else score)
             if best is None or key < best[0]:
                 best = (key, run, last, maps, conf)
     maps = conf = None
     if best is not None:
         _, run, last, maps, conf = best
         if runs_done > 1:
-            log.info("restarts: run %d of %d kept (pullback residual %.4g, confidence %.2f)", run + 1, runs_done,
-                     best[0][2], conf.value)
+            log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, runs_done, conf.value)
             yield Phase("select", f"run {run + 1} of {runs_done} kept", 0.0, {"run": run, "state": last, "maps": maps})
         elif not options.polish:
             yield Phase("maps", "of the only run", 0.0, maps)

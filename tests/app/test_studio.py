@@ -13,6 +13,8 @@ pytestmark = pytest.mark.gui
 if not os.environ.get("DISPLAY"):
     pytest.skip("no X display (run the suite through scripts/test, which starts Xvfb)", allow_module_level=True)
 
+from qtpy import QtCore  # noqa: E402
+
 from app.main import main as studio_main  # noqa: E402
 from app.model import Session, demo_paths  # noqa: E402
 from app.window import StudioWindow  # noqa: E402
@@ -260,12 +262,80 @@ def test_bad_inputs_give_a_message_and_keep_the_session(window, tmp_path, name, 
         assert (window.session.source, window.session.target, window.session.landmarks) == before
 
 
-def test_cameras_are_linked_and_unlink(window):
-    assert window.view_source.renderer.camera is window.view_target.renderer.camera
-    window.link_box.setChecked(False)
-    assert window.view_source.renderer.camera is not window.view_target.renderer.camera
-    window.link_box.setChecked(True)
-    assert window.view_source.renderer.camera is window.view_target.renderer.camera
+def _projected_box(view, V):
+    """The bounding box of ``V`` on screen, as fractions of the view: (x0, y0, x1, y1)."""
+    ren = view.renderer
+    lo, hi = V.min(0), V.max(0)
+    pts = []
+    for c in np.array(np.meshgrid(*zip(lo, hi))).T.reshape(-1, 3):
+        ren.SetWorldPoint(*c, 1.0)
+        ren.WorldToDisplay()
+        pts.append(ren.GetDisplayPoint()[:2])
+    pts = np.array(pts) / np.array(ren.GetSize())
+    return (*pts.min(0), *pts.max(0))
+
+
+def _fitted(view, V) -> bool:
+    x0, y0, x1, y1 = _projected_box(view, V)
+    return -0.05 <= x0 and x1 <= 1.05 and -0.05 <= y0 and y1 <= 1.05 and max(x1 - x0, y1 - y0) > 0.4
+
+
+def test_the_views_get_the_room_and_each_fits_its_mesh(window, qtbot):
+    """Issue 16: views >= 70 % of the width; each view frames its own mesh; linked views move together and stay
+    fitted; R resets, F9 hides and shows the panels (real key presses)."""
+    w = window
+    assert w.view_source.interactor.width() + w.view_target.interactor.width() >= 0.7 * w.width()
+    s = w.session
+    from icskm_core.mesh import Mesh
+
+    s.target = Mesh(np.asarray(s.source.V) * 40 + 300, s.source.F, name="big")  # another size and place
+    w._show("target")
+    assert _fitted(w.view_source, s.source.V) and _fitted(w.view_target, s.target.V)
+    # a camera turned in the source view: the target turns with it, and stays framed
+    ir = w.view_source.iren.interactor
+    fitted = w.view_source.camera_position
+    ir.SetEventInformation(5, 5)  # a corner: away from every landmark marker, so the drag turns the camera
+    ir.InvokeEvent("LeftButtonPressEvent")
+    for x in range(5, 60, 10):
+        ir.SetEventInformation(x, 5)
+        ir.InvokeEvent("MouseMoveEvent")
+    ir.InvokeEvent("LeftButtonReleaseEvent")
+    assert w.view_source.camera_position != fitted
+    d_s = np.subtract(w.view_source.camera.focal_point, w.view_source.camera.position)
+    d_t = np.subtract(w.view_target.camera.focal_point, w.view_target.camera.position)
+    assert np.allclose(d_s / np.linalg.norm(d_s), d_t / np.linalg.norm(d_t), atol=1e-6)
+    assert _fitted(w.view_target, s.target.V)
+    with qtbot.waitActive(w):  # keyboard shortcuts need an active window (no window manager under Xvfb)
+        w.activateWindow()
+    qtbot.keyClick(w.view_source.interactor, QtCore.Qt.Key.Key_R)  # typed while a view has the focus
+    assert np.allclose(w.view_source.camera.position, fitted.position) and _fitted(w.view_source, s.source.V)
+    qtbot.keyClick(w, QtCore.Qt.Key.Key_F9)
+    assert not w.panels.isVisible()
+    qtbot.keyClick(w, QtCore.Qt.Key.Key_F9)
+    assert w.panels.isVisible()
+    w.link_box.setChecked(False)  # unlinked: the views move alone
+    t_before = w.view_target.camera_position
+    w.view_source.camera.Azimuth(30)
+    w.view_source.iren.interactor.InvokeEvent("InteractionEvent")
+    assert w.view_target.camera_position == t_before
+
+
+def test_the_first_view_looks_at_a_figure_upright_and_from_the_front():
+    from app.camera import guess_view
+
+    rng = np.random.default_rng(0)
+    u = rng.normal(size=(3000, 3))
+    torso = u / np.linalg.norm(u, axis=1, keepdims=True) * [0.3, 0.1, 0.5] + [0, 0, 0.5]  # an ellipsoid's surface
+    legs = np.concatenate([rng.uniform([x - 0.05, -0.05, -1.0], [x + 0.05, 0.05, 0.0], (800, 3)) for x in (-0.2, 0.2)])
+    head = rng.normal([0, 0, 1.25], 0.1, (500, 3))
+    body = np.concatenate([torso, legs, head])  # standing on two feet along z, thin along y
+    front, up = guess_view(body)
+    assert np.allclose(up, [0, 0, 1]) and abs(front[1]) > 0.99
+    lying = body[:, [2, 1, 0]]  # the same figure with x up (SCAPE's files)
+    assert np.allclose(guess_view(lying)[1], [1, 0, 0])
+    upside_down = body * [1, 1, -1]
+    assert np.allclose(guess_view(upside_down)[1], [0, 0, -1])
+    assert np.allclose(guess_view(body, up="+Y")[1], [0, 1, 0])
 
 
 def test_cancel_keeps_last_map_and_restart_20_times(window, qtbot):

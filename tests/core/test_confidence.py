@@ -72,23 +72,31 @@ def test_confidence_is_in_the_result_and_the_cli_line(tmp_path, capsys):
     assert 0 <= c["value"] <= 1 and c["low"] == (c["value"] < LOW)
 
 
-def test_adaptive_effort_runs_more_only_when_unsure(demo):
-    """max_runs: a confident first run ends the match; a low one gets more runs, and the result says it is low."""
+def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
+    """max_runs: a confident first run ends the match; low ones get more runs (fresh starts), and the
+    most confident is kept; a warm start is never run again (it would start from the same map)."""
     from dataclasses import replace
 
+    import icskm_core.pipeline as P
     from icskm_core import PRESETS
-    from icskm_core.pipeline import Phase, match_iter
+    from icskm_core.confidence import Confidence
 
     X, Y = demo[:2]
     o = replace(PRESETS["default"], k=30, iters=4, samples=300, k_start=10, max_runs=3)
 
-    def runs(init):
-        events = list(match_iter(X, Y, o, init=init, cache=False, parallel=False))
-        names = [e.name for e in events if isinstance(e, Phase)]
-        return names.count("candidate"), events[-1].payload
+    def runs(init, values):
+        calls = iter(values)
+        monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(next(calls), {"isometry": 1.0, "orientation": 1.0}))
+        events = list(P.match_iter(X, Y, o, init=init, cache=False, parallel=False))
+        names = [e.name for e in events if isinstance(e, P.Phase)]
+        return names, events[-1].payload
 
-    n, conf = runs(np.arange(X.n_vertices))  # started at the truth: sure at once
-    assert n == 1 and not conf.low
+    names, conf = runs("auto", [0.9])
+    assert names.count("candidate") == 1 and "select" not in names and not conf.low
+    names, conf = runs("auto", [0.2, 0.3, 0.1])  # unsure three times: three runs, the best of them kept
+    assert names.count("candidate") == 3 and names.count("restart") == 2 and conf.value == 0.3
+    names, conf = runs("auto", [0.2, 0.8])  # the second run is sure: no third
+    assert names.count("candidate") == 2 and conf.value == 0.8
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
-    n, conf = runs(scrambled)  # a warm start starts every run: it stays wrong, and says so
-    assert n == 3 and conf.low
+    names, conf = runs(scrambled, [0.1])
+    assert "candidate" not in names and conf.low  # scored once, at the end: low, and said

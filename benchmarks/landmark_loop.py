@@ -1,0 +1,100 @@
+"""The studio's loop: run, add a landmark where the map is worst, run again from the map shown.
+
+For each pair (one class: the truth is the identity), the first map is
+``icskm match``'s automatic one; then, ten times, the worst-mapped of the
+protocol's 1024 samples (the truth known, as a user's eye would be) becomes
+a landmark paired with its true partner, and the match runs again warm-started
+from the current map with all the landmarks so far (what *Run* does in the
+studio).  % within 0.05 after each step goes to
+``OUT/landmark_loop/<pair>.json`` and a plot ``landmark_loop.png``.
+
+Usage: python benchmarks/landmark_loop.py OUT_DIR [--pairs FILE] [--steps 10] [--preset default] [--jobs 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import data_dir, machine, write_json  # noqa: E402
+
+
+def run_pair(task: dict) -> dict:
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    from icskm_core import PRESETS, read_mesh
+    from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
+    from icskm_core.geodesic import DistanceSolver
+    from icskm_core.pipeline import match
+
+    with threadpool_limits(1):
+        root = Path(task["root"]) / "meshes"
+        X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
+        pts = ProtocolSamples.for_mesh(X).points
+        solver = DistanceSolver(Y.V, Y.F)
+        o = PRESETS[task["preset"]]
+        res = match(X, Y, o, parallel=False)
+        steps = []
+        landmarks: list[int] = []
+        for step in range(task["steps"] + 1):
+            err = geodesic_errors(Y, res.p2p_xy, pts, pts, solver=solver)
+            s = summarise(err)
+            steps.append({"landmarks": len(landmarks), "within_0.025": s["within_0.025"], "within_0.05": s["within_0.05"],
+                          "confidence": res.confidence.value if res.confidence else None,
+                          "exact": bool(all(res.p2p_xy[v] == v for v in landmarks))})
+            if step == task["steps"]:
+                break
+            order = [int(v) for v in pts[np.argsort(-err)] if int(v) not in landmarks]
+            landmarks.append(order[0])
+            lm = np.array([[v, v] for v in landmarks])
+            res = match(X, Y, o, landmarks=lm, init=np.asarray(res.p2p_xy), parallel=False)
+    return {**task, "steps": steps}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("out")
+    ap.add_argument("--pairs", default=str(Path(__file__).with_name("pairs_tosca_subset.txt")))
+    ap.add_argument("--data", default="tosca")
+    ap.add_argument("--steps", type=int, default=10)
+    ap.add_argument("--preset", default="default")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    root = data_dir() / a.data
+    out = Path(a.out) / "landmark_loop"
+    out.mkdir(parents=True, exist_ok=True)
+    pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    tasks = [{"root": str(root), "source": s, "target": t, "steps": a.steps, "preset": a.preset} for s, t in pairs
+             if not (out / f"{s}_to_{t}.json").exists()]
+    with ProcessPoolExecutor(a.jobs) as pool:
+        for fut in as_completed([pool.submit(run_pair, t) for t in tasks]):
+            r = fut.result()
+            write_json(out / f"{r['source']}_to_{r['target']}.json", r)
+            print(r["source"], r["target"], [s["within_0.05"] for s in r["steps"]], file=sys.stderr)
+    results = [json.loads((out / f"{s}_to_{t}.json").read_text()) for s, t in pairs if (out / f"{s}_to_{t}.json").exists()]
+    write_json(out / "summary.json", {"machine": machine(), "preset": a.preset, "pairs": results})
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.5, 3.8), dpi=110)
+    ax = fig.add_subplot()
+    for r in results:
+        ax.plot([s["landmarks"] for s in r["steps"]], [s["within_0.05"] for s in r["steps"]], marker="o", ms=3,
+                label=f"{r['source']} -> {r['target']}")
+    ax.axhline(95, color="grey", lw=0.8, ls=":")
+    ax.set_xlabel("landmarks added where the map was worst")
+    ax.set_ylabel("% within 0.05")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "landmark_loop.png")
+
+
+if __name__ == "__main__":
+    main()

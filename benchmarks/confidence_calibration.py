@@ -86,7 +86,8 @@ def run_one(task: dict) -> dict:
 
         absolute = IsometryProbe(X, Y, seed=o.seed).kept(r.p2p_xy, stretch=0.0)  # the rule without the stretch
     return {**task, "summary": s, "confidence": r.confidence.as_dict(), "pullback_residual": residual,
-            "isometry_absolute": absolute,
+            "isometry_absolute": absolute, "alternatives": r.init_info.get("alternatives"),
+            "runs": len(r.init_info.get("restarts", [])) or 1,
             "seconds": seconds, "timings": r.timings}
 
 

@@ -39,7 +39,7 @@ log = logging.getLogger(__name__)
 __all__ = ["Anchors", "landmark_anchors", "misfits", "inconsistent_landmarks", "LandmarkCheck", "WIDTH", "WEIGHT"]
 
 #: feature width s (sqrt(area) units)
-WIDTH = 0.1
+WIDTH = 0.05
 #: the features' weight in a search, relative to sqrt(k) (the RMS norm of a k-function spectral row)
 WEIGHT = 1.0
 

@@ -18,7 +18,14 @@ between them that is right keeps two things a wrong one breaks:
   but reverses orientation.  The part is ``(score + 1) / 2``.
 
 The confidence is their product, in [0, 1]: either part alone can condemn
-a map.  A map is flagged *low* below :data:`LOW`, chosen with the
+a map.  A third part, **agreement**, joins them when a match made several
+confident runs (the automatic init's runner-up starts are always run when
+``max_runs`` allows): the share of sample vertices whose images under the
+kept map and under every other confident run's map lie within
+:data:`AGREE` x sqrt(area).  A body turned front to back keeps its
+distances and its orientation (on SCAPE's humans it kept them better than
+the truth did), so the two parts above cannot see it; two maps that both
+fit, and disagree, can.  A map is flagged *low* below :data:`LOW`, chosen with the
 calibration in BENCHMARKS.md (``benchmarks/confidence_calibration.py``:
 how well the number separates maps within 0.05 at >= 80 % from the others,
 on the development pairs and on the stress set, leave one class out).
@@ -33,13 +40,16 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Confidence", "IsometryProbe", "map_confidence", "KEPT", "STRETCH", "LOW", "HINT"]
+__all__ = ["Confidence", "IsometryProbe", "map_confidence", "map_agreement", "with_agreement", "KEPT", "STRETCH", "AGREE",
+           "LOW", "HINT"]
 
 #: a distance d is kept when it changes by less than KEPT + STRETCH * d (sqrt(area) units)
 KEPT = 0.05
 STRETCH = 0.1
+#: two maps agree at a vertex when its images lie within this (sqrt(area) units)
+AGREE = 0.1
 #: below this the confidence is low: the CLI and the studio say so
-LOW = 0.5
+LOW = 0.7
 HINT = "add 3 to 5 landmarks where the map looks wrong (icskm match ... --landmarks FILE, or in the studio)"
 
 
@@ -129,3 +139,17 @@ def map_confidence(mesh_x, mesh_y, p2p_xy: np.ndarray, *, isometry: IsometryProb
     o = orientation.score(mesh_y, np.asarray(p2p_xy)[orientation.rows])
     o01 = float(np.clip((o + 1) / 2, 0, 1))
     return Confidence(iso * o01, {"isometry": iso, "orientation": o01})
+
+
+def map_agreement(mesh_y, p2p_a: np.ndarray, p2p_b: np.ndarray, rows: np.ndarray) -> float:
+    """Share of the source vertices ``rows`` whose images under two maps lie within :data:`AGREE` x sqrt(area)."""
+    Vy = np.asarray(mesh_y.V)
+    d = np.linalg.norm(Vy[np.asarray(p2p_a)[rows]] - Vy[np.asarray(p2p_b)[rows]], axis=1) / np.sqrt(mesh_y.area)
+    return float(np.mean(d < AGREE))
+
+
+def with_agreement(conf: Confidence, agreement: float) -> Confidence:
+    """``conf`` with the agreement part (its value multiplied by it)."""
+    parts = {k: v for k, v in conf.parts.items() if k != "agreement"}
+    base = float(np.prod(list(parts.values())))
+    return Confidence(base * agreement, {**parts, "agreement": agreement})

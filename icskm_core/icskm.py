@@ -141,7 +141,7 @@ class Options:
     dense_nn: str = "exact"
     sampling: str = "uniform"
     landmark_weight: float = 1.0
-    landmark_width: float = 0.1
+    landmark_width: float = 0.05
     landmark_rule: str = "fixed"
     restarts: int = 1
     init_rank: str = "distortion"

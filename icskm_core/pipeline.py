@@ -16,7 +16,7 @@ import numpy as np
 
 from . import init as _init
 from .anchors import Anchors, inconsistent_landmarks, landmark_anchors
-from .confidence import Confidence, IsometryProbe, map_confidence
+from .confidence import Confidence, IsometryProbe, map_agreement, map_confidence, with_agreement
 from .icskm import IterationState, Options, iterate
 from .orientation import CONFIDENT, OrientationProbe
 from .refine import bijective_refine_iter, pullback_residual
@@ -196,11 +196,14 @@ def match_iter(
     probe = OrientationProbe(mesh_x, seed=options.seed) if scored or confidence else None
     best = None  # (key, run, last state, maps, confidence)
     runs_done = 0
+    confident_runs = []  # (run, maps, confidence) of every confident run: do they agree?
     for run, run_start in enumerate(start.runs(budget)):
         if run >= n_runs:
-            if not best[4].low:
+            runner_up = run <= len(start.alternatives)  # the init found distinct starts that fit as well: try them
+            if not best[4].low and not runner_up:
                 break
-            log.info("the best run so far has a low confidence (%.2f): run %d of at most %d", best[4].value, run + 1, budget)
+            log.info("run %d of at most %d: %s", run + 1, budget,
+                     f"the best so far is unsure ({best[4].value:.2f})" if best[4].low else "the init's runner-up start")
         run_options = replace(options, seed=options.seed + run)
         if run > len(start.alternatives) and isinstance(init, str) and init in ("auto", "landmarks"):
             t = time.perf_counter()
@@ -237,11 +240,19 @@ def match_iter(
             # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
             # development pairs), among unsure ones the most confident
             key = (conf.low, orientation < CONFIDENT, -conf.value if conf.low else score)
+            if not conf.low and run <= len(start.alternatives):  # the init's start and its runner-ups
+                confident_runs.append((run, maps, conf))
             if best is None or key < best[0]:
                 best = (key, run, last, maps, conf)
-    maps = conf = None
+    maps = conf = agreement = None
     if best is not None:
         _, run, last, maps, conf = best
+        others = [m for r, m, _ in confident_runs if r != run]
+        if others and not conf.low:
+            # two confident runs, two maps: if they differ, the shape is ambiguous here (a body turned front
+            # to back keeps its distances and its orientation) and the map kept may be the wrong one
+            agreement = min(map_agreement(mesh_y, maps[0], m[0], isometry().samples) for m in others)
+            conf = with_agreement(conf, agreement)
         if runs_done > 1:
             log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, runs_done, conf.value)
             yield Phase("select", f"run {run + 1} of {runs_done} kept", 0.0, {"run": run, "state": last, "maps": maps})
@@ -256,7 +267,7 @@ def match_iter(
                                        anchors=anchors):
             yield Phase("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, r)
             maps = (r.p2p_xy, r.p2p_yx)
-        conf = None  # the polished map is another map
+        conf = None  # the polished map is another map (its agreement with the other runs stands)
     if confidence and last is not None:
         t = time.perf_counter()
         if maps is None:
@@ -265,6 +276,8 @@ def match_iter(
             t = time.perf_counter()
         if conf is None:
             conf = map_confidence(mesh_x, mesh_y, maps[0], isometry=isometry(), orientation=probe)
+            if agreement is not None:
+                conf = with_agreement(conf, agreement)
         if conf.low:
             log.info("%s", conf.line())  # front ends show it (the CLI's last line, the studio's status)
         yield Phase("confidence", conf.line(), time.perf_counter() - t, conf)

@@ -27,6 +27,14 @@
     inits, the landmarks kept in every sample (5 landmarks can leave a map
     mirrored).  Among the runs that keep orientation, the one with the lowest
     pullback residual is kept.  About 1.7x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
+
+Adaptive effort (``max_runs``): ``default`` and ``accurate`` make up to 3
+runs, ``thorough`` up to 5: past the planned runs, the automatic init's
+runner-up starts are always run (two confident runs that disagree lower
+the confidence: the shape is ambiguous there), and more starts are tried
+while the best run's confidence is low (:mod:`icskm_core.confidence`).
+A pair whose first run is confident and whose init found no runner-up
+costs what it cost before.  ``paper`` makes one run.
 """
 
 from __future__ import annotations
@@ -37,7 +45,8 @@ __all__ = ["PRESETS"]
 
 PRESETS: dict[str, Options] = {
     "paper": Options(),
-    "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area"),
-    "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3),
-    "thorough": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, restarts=3),
+    "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", max_runs=3),
+    "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, max_runs=3),
+    "thorough": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, restarts=3,
+                        max_runs=5),
 }

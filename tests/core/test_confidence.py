@@ -65,7 +65,8 @@ def test_confidence_is_in_the_result_and_the_cli_line(tmp_path, capsys):
     assert main(["match", str(src), str(tgt), "-o", str(tmp_path / "m.txt"), "--k", "40", "--iters", "8",
                  "--report", str(rep), "--no-cache"]) == 0
     last = capsys.readouterr().err.strip().splitlines()[-1]
-    assert last.startswith("confidence ") and "isometry" in last and "orientation" in last
+    # the demo star is symmetric: without landmarks its runner-up start ends in another map as good, and says so
+    assert last.removeprefix("icskm: warning: ").startswith("confidence ") and "isometry" in last and "orientation" in last
     import json
 
     c = json.loads(rep.read_text())["confidence"]
@@ -83,6 +84,13 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
 
     X, Y = demo[:2]
     o = replace(PRESETS["default"], k=30, iters=4, samples=300, k_start=10, max_runs=3)
+    real = P._init.automatic_start
+
+    def no_runner_up(*a, **k):  # the demo star's init finds one: here only the low-confidence rule is tested
+        start, info = real(*a, **k)
+        return replace(start, alternatives=()), info
+
+    monkeypatch.setattr(P._init, "automatic_start", no_runner_up)
 
     def runs(init, values):
         calls = iter(values)
@@ -100,3 +108,28 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
     names, conf = runs(scrambled, [0.1])
     assert "candidate" not in names and conf.low  # scored once, at the end: low, and said
+
+
+def test_two_confident_runs_that_disagree_are_low(demo, monkeypatch):
+    """The init offers a runner-up start; both runs look confident but end in different maps: ambiguous, low."""
+    from dataclasses import replace
+
+    import icskm_core.pipeline as P
+    from icskm_core import PRESETS
+    from icskm_core.confidence import Confidence, map_agreement, with_agreement
+    from icskm_core.init import Start
+
+    X, Y = demo[:2]
+    ident = np.arange(X.n_vertices)
+    assert map_agreement(Y, ident, ident, ident) == 1.0
+    c = with_agreement(Confidence(0.9, {"isometry": 0.9, "orientation": 1.0}), 0.5)
+    assert c.value == pytest.approx(0.45) and c.parts["agreement"] == 0.5
+    mirror = cKDTree(Y.V).query(Y.V * [-1, 1, 1])[1]
+    start = Start(p2p=ident.copy(), alternatives=(Start(p2p=mirror[ident]),))
+    monkeypatch.setattr(P._init, "automatic_start", lambda *a, **k: (start, {"alternatives": 1}))
+    monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(0.9, {"isometry": 0.9, "orientation": 1.0}))
+    o = replace(PRESETS["default"], k=30, iters=2, samples=300, k_start=10)  # max_runs 3: the runner-up is run
+    events = list(P.match_iter(X, Y, o, cache=False, parallel=False))
+    names = [e.name for e in events if isinstance(e, P.Phase)]
+    conf = events[-1].payload
+    assert names.count("candidate") == 2 and conf.low and conf.parts["agreement"] < 0.5, conf

@@ -6,7 +6,8 @@ adds landmarks, never swaps them).  Each setting of the landmark features
 (``Options.landmark_weight``, ``landmark_width``, ``landmark_rule``;
 weight 0 = the features off, the landmarks still pinned and kept in every
 sample) is run with the
-chosen preset, and optionally pyFM's ZoomOut from the same landmarks.  Rows
+chosen preset with a single run (``max_runs=1``: the landmarks' own start,
+no adaptive restarts), and optionally pyFM's ZoomOut from the same landmarks.  Rows
 go to ``OUT/landmark_counts/rows.jsonl`` as they finish (a re-run skips
 rows done).  Then, per class, the setting that scores best on the *other*
 classes (mean % within 0.05 over their pairs and counts; ties by 0.025)
@@ -60,8 +61,9 @@ def run_one(task: dict) -> dict:
             p2p_xy, p2p_yx = pyfm_zoomout(X, Y, pairs), None
         else:
             w, width, rule = setting(task)
-            o = replace(PRESETS[task["preset"]], landmark_weight=w, landmark_width=width or 0.1,
-                        landmark_rule=rule if rule != "-" else "fixed")
+            # one run from the landmarks' own start (max_runs=1): the figures are the landmarks' doing
+            o = replace(PRESETS[task["preset"]], landmark_weight=w, landmark_width=width or 0.05,
+                        landmark_rule=rule if rule != "-" else "fixed", max_runs=1)
             r = match(X, Y, o, landmarks=pairs, init="landmarks", parallel=False)
             p2p_xy, p2p_yx = r.p2p_xy, r.p2p_yx
         seconds = time.perf_counter() - t

@@ -63,3 +63,19 @@ def test_every_pair_failed_is_an_error(dataset, tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["pairs"] == 0 and len(summary["failed"]) == 1
     assert "1 of 1 pairs failed" in capsys.readouterr().err
+
+
+def test_a_dask_cluster_survives_a_bad_pair_too(dataset, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from icskm_core.bench import Dataset, PairJob, run_bench, write_outputs
+
+    ds = Dataset.open(dataset)
+    opts = {"k": 20, "iters": 3, "k_start": 10}
+    jobs = [PairJob(str(ds.root), "blob0", "blob1", options=opts, cache=False),
+            PairJob(str(ds.root), "blob0", "blob3", options=opts, cache=False)]
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        results = list(run_bench(jobs, tmp_path, dask_address=cluster.scheduler_address))
+    assert sorted("failed" in r for r in results) == [False, True]
+    summary = write_outputs(results, tmp_path, label="dask", plot=False)
+    assert summary["pairs"] == 1 and [f["key"] for f in summary["failed"]] == ["blob0_to_blob3"]

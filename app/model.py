@@ -12,7 +12,6 @@ i-th pick on the target.  Every landmark edit is undoable and autosaved.
 
 from __future__ import annotations
 
-import json
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path

@@ -86,13 +86,16 @@ def row_key(t: dict) -> str:
     return json.dumps([t["source"], t["target"], t["count"], t["method"], t["preset"], *setting(t)])
 
 
+GRID_COUNTS = (5, 20, 50)  # the counts every setting of the grid was run at
+
+
 def loco(rows: list[dict]) -> dict:
-    """Leave-one-class-out choice among the ICSKM settings; returns {class: {...}}."""
+    """Leave-one-class-out choice among the ICSKM settings (on the grid's counts); returns {class: {...}}."""
     import re
 
     import numpy as np
 
-    icskm = [r for r in rows if r["method"] == "icskm"]
+    icskm = [r for r in rows if r["method"] == "icskm" and r["count"] in GRID_COUNTS]
     # only settings run on every pair and count compare fairly
     cells = {(r["source"], r["target"], r["count"]) for r in icskm}
     settings = sorted(st for st in {setting(r) for r in icskm}
@@ -166,9 +169,9 @@ def main() -> None:
             print(f"[{i}/{len(todo)}] {r['source']}->{r['target']} {r['count']:>2} lm {r['method']} w={r['weight']} "
                   f"s={r['width']}: {s['within_0.025']:.1f} / {s['within_0.05']:.1f}, exact {r['exact_xy']:.2f} "
                   f"({r['seconds']:.0f}s)", file=sys.stderr)
-    rows = [done[row_key(t)] for t in tasks]
-    write_json(out / f"summary_{a.data}.json", {"machine": machine(), "preset": a.preset, "counts": counts,
-                                                "loco": loco(rows), "rows": rows})
+    rows = [r for r in done.values() if r["preset"] in (a.preset, "-")]  # every stored run of this preset (and pyFM)
+    write_json(out / f"summary_{a.data}_{a.preset}.json", {"machine": machine(), "preset": a.preset,
+                                                           "loco": loco(rows), "rows": rows})
     print(json.dumps(loco(rows), indent=1))
 
 

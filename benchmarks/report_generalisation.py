@@ -56,21 +56,37 @@ def confidence_section(bench: Path, docs: Path) -> list[str]:
     png = bench / "confidence" / "confidence_default.png"
     if png.exists():
         shutil.copy(png, docs / "confidence_calibration.png")
-        L += ["![confidence against % within 0.05, one point per pair](docs/confidence_calibration.png)", ""]
+        L += ["![confidence against % within 0.05, one point per pair, single runs](docs/confidence_calibration.png)", ""]
     if adapt is not None:
-        L += ["With adaptive effort (`max_runs=3`, the presets' setting: more runs while the best is unsure; "
-              "pairs whose first run was confident are that run):", "",
+        t2 = adapt["loco_total"]
+        L += ["With the `default` preset as shipped (`max_runs=3`: the automatic init's runner-up starts are always run "
+              "and their agreement is part of the confidence; more runs while the best is unsure), every pair run "
+              f"again: area under the ROC curve {adapt['auc']['confidence']:.3f}; leave one class out (LOW "
+              f"{sorted({v['low'] for v in adapt['loco'].values()})}), {t2['right_flagged']} of {t2['right']} right maps "
+              f"flagged and {t2['wrong_silent']} of {t2['wrong']} wrong maps not flagged. Median {adapt_seconds(adapt):.0f} s "
+              "per pair (two runs at a time).", "",
               "| set | pairs | 0.025 | 0.05 | 0.1 | right, flagged | wrong, not flagged |", "|---|---|---|---|---|---|---|"]
         for name, s in adapt["per_set"].items():
             L.append(f"| {name} | {s['pairs']} | {s['within_0.025']:.1f} | {s['within_0.05']:.1f} | {s['within_0.1']:.1f} | "
                      f"{s['right']}, {s['right_flagged']} | {s['wrong']}, {s['wrong_silent']} |")
+        png = bench / "confidence" / "confidence_default_max_runs-3.png"
+        if png.exists():
+            shutil.copy(png, docs / "confidence_calibration_shipped.png")
+            L += ["", "![the same with the preset as shipped](docs/confidence_calibration_shipped.png)"]
         L.append("")
     return L
 
 
+def adapt_seconds(summary) -> float:
+    import numpy as np
+
+    return float(np.median([r["seconds"] for r in summary["rows"]]))
+
+
 def landmark_sections(bench: Path, docs: Path) -> list[str]:
     L = []
-    lc = _load(bench / "landmark_counts" / "summary_tosca.json")
+    lc = _load(bench / "landmark_counts" / "summary_tosca_default.json")
+    accurate = _load(bench / "landmark_counts" / "summary_tosca_accurate.json")
     if lc is not None:
         from landmark_counts import setting
 
@@ -83,6 +99,7 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
               "Random ground-truth landmarks, nested (the first 3, 5, 10, 20, 50 of one seeded draw per pair), "
               f"`{lc['preset']}` preset, landmark start; % within 0.025 / 0.05. *features off*: the landmarks pinned in "
               "every map and kept in every sample only; otherwise their geodesic features join every search with "
+              "(one run from the landmarks' start) "
               "weight w x sqrt(k) and width s (`fixed`: s; `count`: s / sqrt(p)). Every landmark maps to its partner "
               "in every run (`exact` column: the share of landmark vertices mapped exactly, both ways).", "",
               "| pair | landmarks | " + " | ".join(name(st) for st in settings) + " | exact |",
@@ -96,8 +113,14 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
             ex = [by[(s, t, c, st)] for st in settings if (s, t, c, st) in by]
             exact = min(min(r["exact_xy"], r["exact_yx"] if r["exact_yx"] is not None else 1.0) for r in ex)
             L.append(f"| {s} -> {t} | {c} | " + " | ".join(vals) + f" | {100 * exact:.0f} % |")
-        L += ["", "Leave one class out: each class scored with the setting that is best (mean % within 0.05, ties by "
-              "0.025) on the other classes:", "", "| class | setting chosen on the others | 0.05 / 0.025 |", "|---|---|---|"]
+        if accurate is not None:
+            acc = [r for r in accurate["rows"] if r["method"] == "icskm"]
+            L += ["", "The `accurate` preset (the polish, which keeps the landmarks too) at 50 landmarks, w 1, s 0.05: "
+                  + ", ".join(f"{r['source']} -> {r['target']} {r['summary']['within_0.025']:.1f} / "
+                              f"{r['summary']['within_0.05']:.1f}" for r in acc) + "."]
+        L += ["", "Leave one class out over every setting run at 5, 20 and 50 landmarks: each class scored with the "
+              "setting that is best (mean % within 0.05, ties by 0.025) on the other classes:", "",
+              "| class | setting chosen on the others | 0.05 / 0.025 |", "|---|---|---|"]
         for c, v in lc["loco"].items():
             st = v["setting"]
             sc = v["within_0.025_0.05"]
@@ -146,7 +169,10 @@ def block(bench: Path) -> str:
     docs = ROOT / "docs"
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", f"_The sections below were measured at this stop on {machine()}, the runs two at a time, "
-         "with the committed code; seconds are not speed figures._", ""]
+         "with the committed code; seconds are not speed figures. Rows above this block that use landmarks (the "
+         "5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became constraints, "
+         "and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet. The `default` "
+         "automatic-init figures are re-measured below (the same 80.6 / 94.4 / 99.0 on the 45 TOSCA pairs)._", ""]
     L += confidence_section(bench, docs) + landmark_sections(bench, docs)
     return "\n".join(L + [END])
 

@@ -26,7 +26,6 @@ Usage: python benchmarks/stress_set.py OUT_DIR [--pairs FILE] [--variants remesh
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 

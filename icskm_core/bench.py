@@ -19,7 +19,6 @@ import hashlib
 import io
 import json
 import logging
-import os
 import re
 import time
 from dataclasses import asdict, dataclass, field

@@ -25,7 +25,7 @@ from typing import Iterator
 
 import numpy as np
 
-from .kernels import Kernel, normalised_block, parse_kernel
+from .kernels import Kernel, parse_kernel
 from .nn import nearest, nearest_both, nearest_ivf
 
 log = logging.getLogger(__name__)

@@ -136,7 +136,27 @@ def test_twenty_run_cancel_cycles_leak_nothing(window, qtbot):
     qtbot.wait(500)
     engines = [p for p in me.children(recursive=True) if "app.engine" in " ".join(p.cmdline())]
     assert len(engines) == 0, engines
+    assert QtCore.QThreadPool.globalInstance().activeThreadCount() == 0  # no relay thread left behind
     assert me.memory_info().rss <= 1.1 * rss0, (me.memory_info().rss, rss0)
+
+
+def test_closing_the_window_during_a_run_never_hangs(qtbot):
+    s = Session()
+    src, tgt, _ = demo_paths()
+    s.load("source", src)
+    s.load("target", tgt)
+    s.options = replace(s.options, iters=200, k=40, k_start=10)
+    w = StudioWindow(s)
+    w.quiet_dialogs = True
+    w.show()
+    qtbot.waitExposed(w)
+    w.start_run()
+    qtbot.waitUntil(lambda: len(w.session.frames) >= 1, timeout=60000)
+    proc = w._engine._proc
+    t = time.perf_counter()
+    w.close()
+    qtbot.waitUntil(lambda: proc.poll() is not None, timeout=5000)  # the engine is gone with the window
+    assert time.perf_counter() - t < 5
 
 
 def test_export_to_a_folder_that_cannot_be_written(window, qtbot, tmp_path):

@@ -2,6 +2,7 @@
 
 import json
 import os
+from pathlib import Path
 import threading
 from dataclasses import replace
 
@@ -15,7 +16,6 @@ if not os.environ.get("DISPLAY"):
 
 from qtpy import QtCore  # noqa: E402
 
-from app.main import main as studio_main  # noqa: E402
 from app.model import Session, demo_paths  # noqa: E402
 from app.window import StudioWindow  # noqa: E402
 
@@ -380,14 +380,23 @@ def test_symmetry_mode_and_mirror_landmark(window, qtbot):
     assert len(lm.source) == n + 1 and lm.source[-1] == sym.p2p[lm.source[0]]
 
 
-def test_scripted_mode_exit_codes(tmp_path, capsys):
+def test_scripted_mode_exit_codes(tmp_path):
+    """As a user runs it: its own process (an app.exec() / quit() inside the test process left every later
+    event loop returning at once, so any run after it timed out)."""
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
     shot = tmp_path / "shot.png"
-    assert studio_main(["--quit-after-load", "--screenshot", str(shot)]) == 0
+    p = subprocess.run([sys.executable, "-m", "app.main", "--quit-after-load", "--screenshot", str(shot)], cwd=root,
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
     assert shot.stat().st_size > 1000
     bad = tmp_path / "bad.off"
     bad.write_text("not a mesh")
-    assert studio_main([str(bad), str(bad), "--quit-after-load"]) == 2
-    assert "icskm-studio: error:" in capsys.readouterr().err
+    p = subprocess.run([sys.executable, "-m", "app.main", str(bad), str(bad), "--quit-after-load"], cwd=root,
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "icskm-studio: error:" in p.stderr
 
 
 def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path, monkeypatch):

@@ -24,23 +24,6 @@ from app.window import CANCEL_WITHIN, StudioWindow  # noqa: E402
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture
-def window(qtbot):
-    s = Session()
-    src, tgt, lm = demo_paths()
-    s.load("source", src)
-    s.load("target", tgt)
-    s.load_landmarks(lm)
-    s.options = replace(s.options, iters=6, k=40, k_start=10)
-    w = StudioWindow(s)
-    w.quiet_dialogs = True
-    qtbot.addWidget(w)
-    w.show()
-    qtbot.waitExposed(w)
-    yield w
-    w.close()
-
-
 def _ready(w) -> bool:
     return w.run_button.isEnabled() and not w.cancel_button.isEnabled() and w._worker is None
 

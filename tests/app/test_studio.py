@@ -18,28 +18,11 @@ from qtpy import QtCore  # noqa: E402
 
 from app.model import Session, demo_paths  # noqa: E402
 from app.window import StudioWindow  # noqa: E402
+from tests.app.conftest import demo_session  # noqa: E402
 
 
 def _session(landmarks=True, autosave=None):
-    s = Session(autosave_path=autosave)
-    src, tgt, lm = demo_paths()
-    s.load("source", src)
-    s.load("target", tgt)
-    if landmarks:
-        s.load_landmarks(lm)
-    s.options = replace(s.options, iters=6, k=40, k_start=10)
-    return s
-
-
-@pytest.fixture
-def window(qtbot):
-    w = StudioWindow(_session())
-    w.quiet_dialogs = True
-    qtbot.addWidget(w)
-    w.show()
-    qtbot.waitExposed(w)
-    yield w
-    w.close()
+    return demo_session(landmarks, autosave)
 
 
 def _run(window, qtbot, timeout=60000):

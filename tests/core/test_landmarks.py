@@ -10,16 +10,12 @@ from icskm_core import PRESETS
 from icskm_core.anchors import inconsistent_landmarks, landmark_anchors
 from icskm_core.mesh import Mesh
 from icskm_core.pipeline import match
-from icskm_core.shapes import bend, icosphere
+from icskm_core.shapes import bend
 
 
 @pytest.fixture(scope="module")
-def pair():
-    V, F = icosphere(3)
-    r = 1 + 0.25 * np.sin(3 * V[:, 0] + 1) * np.cos(2 * V[:, 1]) + 0.15 * V[:, 2] ** 3  # no symmetry
-    X = Mesh(V * r[:, None], F, name="x")
-    Y = Mesh(bend(V * r[:, None], 0.6), F, name="y")  # same vertex order: the truth is the identity
-    return X, Y
+def pair(blob_pair):
+    return blob_pair
 
 
 def _small(preset):

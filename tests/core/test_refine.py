@@ -4,19 +4,14 @@ import numpy as np
 import pytest
 
 from icskm_core.icskm import Options
-from icskm_core.mesh import Mesh
 from icskm_core.pipeline import Phase, match, match_iter
 from icskm_core.refine import bijective_refine, bijective_refine_iter, pullback_C, pullback_residual
-from icskm_core.shapes import bend, icosphere
 from icskm_core.spectrum import compute_spectrum
 
 
 @pytest.fixture(scope="module")
-def pair():
-    V, F = icosphere(3)
-    r = 1 + 0.25 * np.sin(3 * V[:, 0] + 1) * np.cos(2 * V[:, 1]) + 0.15 * V[:, 2] ** 3  # no symmetry
-    X = Mesh(V * r[:, None], F, name="x")
-    Y = Mesh(bend(V * r[:, None], 0.6), F, name="y")  # same vertex order: the truth is the identity
+def pair(blob_pair):
+    X, Y = blob_pair
     return X, Y, compute_spectrum(X, 40, cache=False), compute_spectrum(Y, 40, cache=False)
 
 

@@ -220,7 +220,7 @@ def automatic(mesh_x, mesh_y, spec_x, spec_y, **kwargs) -> tuple[np.ndarray, dic
 
 def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
                     distortion_slack: float = 1.5, confident: float = CONFIDENT, n_finalists: int = 4, screen_points: int = 2000,
-                    probe_points: int = 12000, extend: int = 4, isometry=None) -> tuple[Start, dict]:
+                    probe_points: int = 12000, extend: int = 4, isometry=None, probe=None) -> tuple[Start, dict]:
     """Initial map with no landmarks.
 
     1. *Screen* every sign pattern of the first ``k0`` eigenfunctions (2^k0
@@ -262,7 +262,7 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
     from .icskm import Options, iterate, map_from_C
 
     rng = np.random.default_rng(seed)
-    probe = OrientationProbe(mesh_x, seed=seed)
+    probe = probe or OrientationProbe(mesh_x, seed=seed)  # a caller's probe built alike (the pipeline's) is reused
     quick_probe = OrientationProbe(mesh_x, n_centres=100, per_centre=16, seed=seed)  # for the screening
     k0 = min(k0, spec_x.k - 1, spec_y.k - 1)
     kp = min(k_probe, spec_x.k, spec_y.k)

@@ -99,6 +99,7 @@ def match_iter(
     spectra: tuple[Spectrum, Spectrum] | None = None,
     parallel: bool = True,
     confidence: bool = True,
+    inverse: bool = True,
 ) -> Iterator[Event]:
     """Match two meshes, yielding a :class:`Phase` per preparation step and
     an :class:`~icskm_core.icskm.IterationState` per iteration; with
@@ -130,6 +131,9 @@ def match_iter(
         End with the final dense maps (a ``maps`` phase, when no other
         phase carried them) and a ``confidence`` phase (payload: the kept
         map's :class:`~icskm_core.confidence.Confidence`).
+    inverse : bool
+        The final ``maps`` phase carries ``p2p_yx`` too (else None, one
+        search less; the polish and restarts compute it anyway).
     """
     lm = None
     if landmarks is not None and len(landmarks):
@@ -168,6 +172,12 @@ def match_iter(
                     {"anchors": anchors, "check": check})
 
     isometry = _Lazy(lambda: IsometryProbe(mesh_x, mesh_y, seed=options.seed))
+    n_runs, budget = options.restarts, max(options.restarts, options.max_runs)
+    if not isinstance(init, str):
+        budget = n_runs  # a given map starts every run: more runs would start from it again
+    scored = budget > 1
+    # one orientation probe for the init, the runs and the confidence (the init's own is built alike)
+    probe = OrientationProbe(mesh_x, seed=options.seed) if scored or confidence or (isinstance(init, str) and init == "auto") else None
 
     def init_isometry():
         return isometry() if options.init_rank == "isometry" else None
@@ -180,7 +190,8 @@ def match_iter(
         C0 = _init.landmark_fmap(mesh_x, mesh_y, sx, sy, lm, distances=(anchors.D_x, anchors.D_y))
         start, info["kind"] = _init.Start(C=C0), "landmarks"
     else:
-        start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed, isometry=init_isometry())
+        start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed, isometry=init_isometry(),
+                                            probe=probe)
         info.update(auto, kind="auto")
     yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
 
@@ -189,14 +200,13 @@ def match_iter(
     # (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6);
     # a warm start (a given map) starts each run the same way.  Past options.restarts, more runs are
     # made only while the best run's confidence is low, up to options.max_runs (adaptive effort).
-    n_runs, budget = options.restarts, max(options.restarts, options.max_runs)
-    if not isinstance(init, str):
-        budget = n_runs  # a given map starts every run: more runs would start from it again
-    scored = budget > 1
-    probe = OrientationProbe(mesh_x, seed=options.seed) if scored or confidence else None
     best = None  # (key, run, last state, maps, confidence)
     runs_done = 0
     confident_runs = []  # (run, maps, confidence) of every confident run: do they agree?
+
+    def residual(run_maps: "_RunMaps") -> float:
+        return pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, *run_maps.both())
+
     for run, run_start in enumerate(start.runs(budget)):
         if run >= n_runs:
             runner_up = run <= len(start.alternatives)  # the init found distinct starts that fit as well: try them
@@ -208,7 +218,8 @@ def match_iter(
         if run > len(start.alternatives) and isinstance(init, str) and init in ("auto", "landmarks"):
             t = time.perf_counter()
             run_start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=run_options.seed,
-                                                    isometry=init_isometry())
+                                                    isometry=init_isometry(),
+                                                    probe=probe if run_options.seed == options.seed else None)
             run_start = replace(run_start, alternatives=())
             yield Phase("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
                         {"start": run_start, "info": auto})
@@ -229,58 +240,98 @@ def match_iter(
         runs_done += 1
         if scored:
             t = time.perf_counter()
-            maps = last.maps()
-            score = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, *maps)
-            orientation = probe.score(mesh_y, maps[0][probe.rows])
-            conf = map_confidence(mesh_x, mesh_y, maps[0], isometry=isometry(), orientation=probe)
-            yield Phase("candidate", f"run {run + 1}: pullback residual {score:.4g}, orientation {orientation:+.2f}, "
-                        f"confidence {conf.value:.2f}", time.perf_counter() - t,
-                        {"run": run, "score": score, "orientation": orientation, "confidence": conf})
+            maps = _RunMaps(last)  # the map back is computed only where it is needed
+            # the residual ranks confident runs: computed when there is another run to rank against
+            score = residual(maps) if n_runs > 1 else None
+            orientation = probe.score(mesh_y, maps.xy[probe.rows])
+            conf = map_confidence(mesh_x, mesh_y, maps.xy, isometry=isometry(), orientation=probe)
+            detail = "" if score is None else f"pullback residual {score:.4g}, "
+            yield Phase("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}",
+                        time.perf_counter() - t, {"run": run, "score": score, "orientation": orientation, "confidence": conf})
             # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
             # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
             # development pairs), among unsure ones the most confident
-            key = (conf.low, orientation < CONFIDENT, -conf.value if conf.low else score)
+            key = _RunKey(conf.low, orientation < CONFIDENT, conf.value, score, maps, residual)
             if not conf.low and run <= len(start.alternatives):  # the init's start and its runner-ups
                 confident_runs.append((run, maps, conf))
             if best is None or key < best[0]:
                 best = (key, run, last, maps, conf)
-    maps = conf = agreement = None
+    maps = conf = agreement = None  # maps: a _RunMaps, or (p2p_xy, p2p_yx) after the polish
     if best is not None:
         _, run, last, maps, conf = best
         others = [m for r, m, _ in confident_runs if r != run]
         if others and not conf.low:
             # two confident runs, two maps: if they differ, the shape is ambiguous here (a body turned front
             # to back keeps its distances and its orientation) and the map kept may be the wrong one
-            agreement = min(map_agreement(mesh_y, maps[0], m[0], isometry().samples) for m in others)
+            agreement = min(map_agreement(mesh_y, maps.xy, m.xy, isometry().samples) for m in others)
             conf = with_agreement(conf, agreement)
         if runs_done > 1:
             log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, runs_done, conf.value)
-            yield Phase("select", f"run {run + 1} of {runs_done} kept", 0.0, {"run": run, "state": last, "maps": maps})
+            yield Phase("select", f"run {run + 1} of {runs_done} kept", 0.0,
+                        {"run": run, "state": last, "maps": maps.both()})
         elif not options.polish:
-            yield Phase("maps", "of the only run", 0.0, maps)
+            yield Phase("maps", "of the only run", 0.0, maps.both() if inverse else (maps.xy, None))
     if options.polish and last is not None:
         t = time.perf_counter()
-        p_xy, p_yx = maps if maps is not None else last.maps()
+        p_xy, p_yx = maps.both() if maps is not None else last.maps()
         yield Phase("maps", "from the last C", time.perf_counter() - t, (p_xy, p_yx))
         for r in bijective_refine_iter(sx.evecs, sy.evecs, sx.mass, sy.mass, p_xy, p_yx, k=last.k,
                                        iters=options.polish, search=options.dense_nn,
                                        anchors=anchors):
             yield Phase("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, r)
-            maps = (r.p2p_xy, r.p2p_yx)
+            maps = _RunMaps(None, (r.p2p_xy, r.p2p_yx))
         conf = None  # the polished map is another map (its agreement with the other runs stands)
     if confidence and last is not None:
         t = time.perf_counter()
         if maps is None:
-            maps = last.maps()
-            yield Phase("maps", "from the last C", time.perf_counter() - t, maps)
+            maps = _RunMaps(last)
+            yield Phase("maps", "from the last C", 0.0, maps.both() if inverse else (maps.xy, None))
             t = time.perf_counter()
         if conf is None:
-            conf = map_confidence(mesh_x, mesh_y, maps[0], isometry=isometry(), orientation=probe)
+            conf = map_confidence(mesh_x, mesh_y, maps.xy, isometry=isometry(), orientation=probe)
             if agreement is not None:
                 conf = with_agreement(conf, agreement)
         if conf.low:
             log.info("%s", conf.line())  # front ends show it (the CLI's last line, the studio's status)
         yield Phase("confidence", conf.line(), time.perf_counter() - t, conf)
+
+
+class _RunMaps:
+    """A run's dense maps: ``xy`` at once, the map back (``both()``) only when something needs it
+    (the polish, the residual, the studio's frame of the kept run, a caller that asked for it)."""
+
+    def __init__(self, state, both=None):
+        self._state, self._both = state, both
+
+    @property
+    def xy(self) -> np.ndarray:
+        return self._both[0] if self._both is not None else self._state.p2p_xy
+
+    def both(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._both is None:
+            self._both = self._state.maps()
+        return self._both
+
+
+class _RunKey:
+    """How runs are ranked (lower is better): confident first, then orientation kept, then among
+    confident runs the lower pullback residual (computed only when two runs are compared), among unsure
+    ones the higher confidence."""
+
+    def __init__(self, low, mirrored, value, score, maps, residual):
+        self.low, self.mirrored, self.value, self.score = low, mirrored, value, score
+        self._maps, self._residual = maps, residual
+
+    def last(self) -> float:
+        if self.low:
+            return -self.value
+        if self.score is None:
+            self.score = self._residual(self._maps)
+        return self.score
+
+    def __lt__(self, other: "_RunKey") -> bool:
+        a, b = (self.low, self.mirrored), (other.low, other.mirrored)
+        return a < b if a != b else self.last() < other.last()
 
 
 class _Lazy:
@@ -318,7 +369,7 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     t_it = t_end = None
     landmark_info = None
     conf = None
-    for ev in match_iter(mesh_x, mesh_y, options, **kwargs):
+    for ev in match_iter(mesh_x, mesh_y, options, inverse=inverse, **kwargs):
         if isinstance(ev, Phase):
             if ev.name == "anchors":
                 check = ev.payload["check"]
@@ -365,7 +416,7 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             progress(ev)
     timings["iterations"] = (t_end if t_end is not None else time.perf_counter()) - t_it
     if polished is not None:
-        p2p_xy, p2p_yx = (np.array(p) for p in polished)
+        p2p_xy, p2p_yx = (None if p is None else np.array(p) for p in polished)
     else:
         t = time.perf_counter()
         p2p_xy, p2p_yx = state.maps() if inverse else (np.array(state.p2p_xy), None)

@@ -84,3 +84,11 @@ def write_json(path, obj) -> None:
     from icskm_core.io import atomic_write_text
 
     atomic_write_text(path, json.dumps(obj, indent=1) + "\n")
+
+
+def read_rows(path, key) -> dict:
+    """The rows a benchmark stored one JSON per line in ``path`` (a resumable run), by ``key(row)``."""
+    path = Path(path)
+    if not path.exists():
+        return {}
+    return {key(r): r for r in (json.loads(ln) for ln in path.read_text().splitlines() if ln.strip())}

@@ -31,7 +31,7 @@ from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, write_json  # noqa: E402
+from _common import data_dir, machine, read_rows, write_json  # noqa: E402
 
 RIGHT = 80.0  # % within 0.05 for a map to count as right
 THRESHOLDS = tuple(round(0.3 + 0.05 * i, 2) for i in range(11))
@@ -184,20 +184,14 @@ def main() -> None:
     folder = out / "confidence"
     folder.mkdir(parents=True, exist_ok=True)
     rows_file = folder / f"rows_{label}.jsonl"
-    done = {}
-    if rows_file.exists():
-        for ln in rows_file.read_text().splitlines():
-            r = json.loads(ln)
-            done[r["key"]] = r
+    done = read_rows(rows_file, lambda r: r["key"])
     tasks = [dict(t, overrides=overrides, label=label) for t in tasks_for(a.sets.split(","), out, a.preset)]
     if a.reuse_confident:
         if set(overrides) - {"max_runs"}:
             raise SystemExit("--reuse-confident applies when only max_runs is overridden")
         from icskm_core.confidence import LOW
 
-        base = folder / f"rows_{a.reuse_confident}.jsonl"
-        for ln in base.read_text().splitlines():
-            r = json.loads(ln)
+        for r in read_rows(folder / f"rows_{a.reuse_confident}.jsonl", lambda r: r["key"]).values():
             if r["confidence"]["value"] >= LOW and r["key"] not in done:
                 done[r["key"]] = dict(r, overrides=overrides, label=label, reused_from=a.reuse_confident)
     todo = [t for t in tasks if t["key"] not in done]

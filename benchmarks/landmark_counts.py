@@ -28,7 +28,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, write_json  # noqa: E402
+from _common import data_dir, machine, read_rows, write_json  # noqa: E402
 
 
 def _landmarks(n_vertices: int, key: str, most: int = 50):
@@ -151,11 +151,7 @@ def main() -> None:
     out = Path(a.out) / "landmark_counts"
     out.mkdir(parents=True, exist_ok=True)
     rows_file = out / f"rows_{a.data}.jsonl"
-    done = {}
-    if rows_file.exists():
-        for ln in rows_file.read_text().splitlines():
-            r = json.loads(ln)
-            done[row_key(r)] = r
+    done = read_rows(rows_file, row_key)
     todo = [t for t in tasks if row_key(t) not in done]
     print(f"{len(tasks)} runs, {len(todo)} to do", file=sys.stderr)
     with ProcessPoolExecutor(a.jobs) as pool, open(rows_file, "a") as f:

@@ -26,6 +26,19 @@ def _load(p: Path):
     return json.loads(p.read_text()) if p.exists() else None
 
 
+def _set_rows(per_set: dict) -> list[str]:
+    return [f"| {name} | {s['pairs']} | {s['within_0.025']:.1f} | {s['within_0.05']:.1f} | {s['within_0.1']:.1f} | "
+            f"{s['right']}, {s['right_flagged']} | {s['wrong']}, {s['wrong_silent']} |" for name, s in per_set.items()]
+
+
+def _figure(png: Path, docs: Path, name: str, alt: str) -> list[str]:
+    """The plot copied into docs/ and its Markdown line (nothing when the plot was not made)."""
+    if not png.exists():
+        return []
+    shutil.copy(png, docs / name)
+    return [f"![{alt}](docs/{name})"]
+
+
 def confidence_section(bench: Path, docs: Path) -> list[str]:
     L = []
     base = _load(bench / "confidence" / "summary_default.json")
@@ -40,9 +53,7 @@ def confidence_section(bench: Path, docs: Path) -> list[str]:
           "*right* at >= 80 % within 0.05. *Flagged*: confidence below LOW "
           f"({base['shipped_low']}).", "",
           "| set | pairs | 0.025 | 0.05 | 0.1 | right, of them flagged | wrong, of them not flagged |", "|---|---|---|---|---|---|---|"]
-    for name, s in base["per_set"].items():
-        L.append(f"| {name} | {s['pairs']} | {s['within_0.025']:.1f} | {s['within_0.05']:.1f} | {s['within_0.1']:.1f} | "
-                 f"{s['right']}, {s['right_flagged']} | {s['wrong']}, {s['wrong_silent']} |")
+    L += _set_rows(base["per_set"])
     a = base["auc"]
     L += ["", "How well a number tells right maps from wrong ones (area under the ROC curve over all the pairs above; "
           "1 = perfectly, 0.5 = not at all): " + ", ".join(f"{k} {v:.3f}" for k, v in a.items()) + ".", ""]
@@ -53,10 +64,8 @@ def confidence_section(bench: Path, docs: Path) -> list[str]:
         L.append(f"| {c} | {v['low']} | {v['right']}, {v['right_flagged']} | {v['wrong']}, {v['wrong_silent']} |")
     t = base["loco_total"]
     L += [f"| all | | {t['right']}, {t['right_flagged']} | {t['wrong']}, {t['wrong_silent']} |", ""]
-    png = bench / "confidence" / "confidence_default.png"
-    if png.exists():
-        shutil.copy(png, docs / "confidence_calibration.png")
-        L += ["![confidence against % within 0.05, one point per pair, single runs](docs/confidence_calibration.png)", ""]
+    L += _figure(bench / "confidence" / "confidence_default.png", docs, "confidence_calibration.png",
+                 "confidence against % within 0.05, one point per pair, single runs") + [""]
     if adapt is not None:
         t2 = adapt["loco_total"]
         L += ["With the `default` preset as shipped (`max_runs=3`: the automatic init's runner-up starts are always run "
@@ -66,13 +75,9 @@ def confidence_section(bench: Path, docs: Path) -> list[str]:
               f"flagged and {t2['wrong_silent']} of {t2['wrong']} wrong maps not flagged. Median {adapt_seconds(adapt):.0f} s "
               "per pair (two runs at a time).", "",
               "| set | pairs | 0.025 | 0.05 | 0.1 | right, flagged | wrong, not flagged |", "|---|---|---|---|---|---|---|"]
-        for name, s in adapt["per_set"].items():
-            L.append(f"| {name} | {s['pairs']} | {s['within_0.025']:.1f} | {s['within_0.05']:.1f} | {s['within_0.1']:.1f} | "
-                     f"{s['right']}, {s['right_flagged']} | {s['wrong']}, {s['wrong_silent']} |")
-        png = bench / "confidence" / "confidence_default_max_runs-3.png"
-        if png.exists():
-            shutil.copy(png, docs / "confidence_calibration_shipped.png")
-            L += ["", "![the same with the preset as shipped](docs/confidence_calibration_shipped.png)"]
+        L += _set_rows(adapt["per_set"])
+        L += [""] + _figure(bench / "confidence" / "confidence_default_max_runs-3.png", docs,
+                            "confidence_calibration_shipped.png", "the same with the preset as shipped")
         L.append("")
     return L
 
@@ -157,10 +162,8 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
               "|---|" + "---|" * len(loop["pairs"][0]["steps"])]
         for r in loop["pairs"]:
             L.append(f"| {r['source']} -> {r['target']} | " + " | ".join(f"{s['within_0.05']:.1f}" for s in r["steps"]) + " |")
-        png = bench / "landmark_loop" / "landmark_loop.png"
-        if png.exists():
-            shutil.copy(png, docs / "landmark_loop.png")
-            L += ["", "![% within 0.05 against landmarks added](docs/landmark_loop.png)"]
+        L += [""] + _figure(bench / "landmark_loop" / "landmark_loop.png", docs, "landmark_loop.png",
+                            "% within 0.05 against landmarks added")
         L.append("")
     return L
 

@@ -23,7 +23,7 @@ import re
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
+from typing import Iterable, Iterator
 
 import numpy as np
 
@@ -241,7 +241,11 @@ def run_pair(job: PairJob) -> dict:
         p2p = pyfm_zoomout(X, Y, pairs, k=int(job.options.get("k", 200)))
         timings["match"] = time.perf_counter() - t
     else:
-        opts = replace(PRESETS[job.preset], seed=job.seed, **job.options)
+        overrides = dict(job.options)
+        preset = PRESETS[job.preset]
+        if "k" in overrides and "k_start" not in overrides:
+            preset = preset.with_k(overrides.pop("k"))
+        opts = replace(preset, seed=job.seed, **overrides)
         if job.method == "icp":
             opts = replace(opts, method="icp")
         t = time.perf_counter()
@@ -353,8 +357,7 @@ def load_done(out_dir, job: PairJob) -> dict | None:
     return r if r.get("params_hash") == job.params_hash() and len(r.get("errors", [])) else None
 
 
-def run_bench(jobs: list[PairJob], out_dir, *, n_jobs: int = 1, dask_address: str | None = None,
-              progress: Callable[[int, int, dict], None] | None = None) -> Iterator[dict]:
+def run_bench(jobs: list[PairJob], out_dir, *, n_jobs: int = 1, dask_address: str | None = None) -> Iterator[dict]:
     """Run the jobs not done yet; yield every pair's result (done ones first).
 
     Each result is written to ``OUT/pairs/<src>_to_<tgt>.json`` atomically as

@@ -60,13 +60,10 @@ def _nonneg_float(s):
 
 
 def _add_algorithm_args(p):
-    from .presets import PRESETS
+    from .presets import PRESETS, describe_presets
 
     g = p.add_argument_group("algorithm (defaults: the chosen --preset)")
-    g.add_argument("--preset", choices=sorted(PRESETS), default="default",
-                   help="'paper': Algorithm 1 with the paper's settings; 'default': the measured best recipe; "
-                        "'accurate': default plus the bijective refinement (slower; see BENCHMARKS.md); "
-                        "'thorough': accurate with 3 restarts, the smoothest map kept")
+    g.add_argument("--preset", choices=list(PRESETS), default="default", help=describe_presets())
     g.add_argument("--k", type=_positive_int, help="eigenfunctions (paper: 200)")
     g.add_argument("--iters", type=_positive_int, help="iterations (paper: 45)")
     g.add_argument("--samples", type=_positive_int, help="sample points per iteration (paper: 2000)")
@@ -99,13 +96,13 @@ def _options_from_args(a):
         v = getattr(a, name, None)
         if v is not None:
             changes[name] = v
-    if a.k_start is not None:
-        changes["k_start"] = a.k_start
-    if a.fixed_k:
-        changes["k_start"] = None
-    if "k" in changes and o.k_start is not None and "k_start" not in changes:
-        changes["k_start"] = min(o.k_start, changes["k"])
     try:
+        if "k" in changes:
+            o = o.with_k(changes.pop("k"))
+        if a.k_start is not None:
+            changes["k_start"] = a.k_start
+        if a.fixed_k:
+            changes["k_start"] = None
         return replace(o, **changes)
     except ValueError as exc:
         raise InputError(str(exc)) from None
@@ -248,8 +245,6 @@ def _cmd_bench(a) -> int:
         v = getattr(a, name)
         if v is not None:
             overrides[name] = v
-    if a.k is not None and a.preset in ("default", "accurate"):
-        overrides["k_start"] = min(10, a.k)
     jobs = [B.PairJob(str(ds.root.resolve()), s, t, method=a.method, init=a.init, preset=a.preset, options=overrides,
                       seed=a.seed, geodesic=a.geodesic, cache=not a.no_cache, allow_symmetry=a.allow_symmetry)
             for s, t in pairs]
@@ -300,11 +295,9 @@ def _cmd_symmetry(a) -> int:
     from .symmetry import SYMMETRY_OPTIONS, SymmetryResult, symmetry_iter
 
     opts = SYMMETRY_OPTIONS
-    changes = {n: getattr(a, n) for n in ("k", "iters", "samples", "beta", "seed") if getattr(a, n) is not None}
-    if "k" in changes:
-        changes["k_start"] = min(opts.k_start, changes["k"])
+    changes = {n: getattr(a, n) for n in ("iters", "samples", "beta", "seed") if getattr(a, n) is not None}
     try:
-        opts = replace(opts, **changes)
+        opts = replace(opts if a.k is None else opts.with_k(a.k), **changes)
     except ValueError as exc:
         raise InputError(str(exc)) from None
     X = read_mesh(a.mesh)
@@ -421,7 +414,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--pairs", metavar="FILE", help="pairs file (default DATA_DIR/pairs.txt)")
     b.add_argument("--init", default="auto", help="auto, landmarks:K (K random ground-truth pairs) or pid-half (default auto)")
     b.add_argument("--method", default="icskm", help="icskm, icp or pyfm-zoomout (default icskm)")
-    b.add_argument("--preset", default="default", choices=sorted(PRESETS), help="parameter preset for icskm/icp (default 'default')")
+    b.add_argument("--preset", default="default", choices=list(PRESETS), help="parameter preset for icskm/icp (default 'default')")
     b.add_argument("--k", type=_positive_int)
     b.add_argument("--iters", type=_positive_int)
     b.add_argument("--samples", type=_positive_int)

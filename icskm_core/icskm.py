@@ -56,9 +56,6 @@ class Options:
     k_start : int or None
         Coarse-to-fine schedule: grow k linearly from ``k_start`` to ``k``
         over the iterations.  ``None`` keeps k fixed (the paper).
-    orthogonal : bool
-        Project C onto the nearest orthogonal matrix after each solve
-        (isometries have orthogonal C).
     keep_landmarks : bool
         Landmark pairs join every sample (they are trusted).
     orientation_filter : bool
@@ -133,7 +130,6 @@ class Options:
     kernel: Kernel = field(default_factory=Kernel)
     method: str = "icskm"
     k_start: int | None = None
-    orthogonal: bool = False
     keep_landmarks: bool = True
     orientation_filter: bool = False
     bidirectional: bool = False
@@ -175,6 +171,11 @@ class Options:
             raise ValueError(f"landmark_width must be a positive number, got {self.landmark_width!r}")
         if self.k_start is not None and not (1 <= self.k_start <= self.k):
             raise ValueError(f"k_start must be in [1, k={self.k}], got {self.k_start!r}")
+
+    def with_k(self, k: int) -> "Options":
+        """These options with ``k`` eigenfunctions; a coarse-to-fine schedule
+        keeps its start, clamped to ``k`` (the one place this rule lives)."""
+        return replace(self, k=k, k_start=None if self.k_start is None else min(self.k_start, k))
 
     def starting_at(self, k0: int) -> "Options":
         """These options with the coarse-to-fine schedule starting at no fewer
@@ -275,11 +276,6 @@ def solve_C(G: np.ndarray, H: np.ndarray, W2: np.ndarray, beta: float) -> np.nda
     # a tiny ridge keeps columns solvable when the sample spans fewer than k directions
     A[:, idx, idx] += 1e-12 * max(1.0, float(np.trace(G)) / k)
     return np.linalg.solve(A, H.T[:, :, None])[:, :, 0].T
-
-
-def _orthogonalise(C: np.ndarray) -> np.ndarray:
-    U, _, Vt = np.linalg.svd(C)
-    return U @ Vt
 
 
 def map_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, rows: np.ndarray | None = None, *,
@@ -553,8 +549,6 @@ def iterate(
         H = Q.T @ (P * u[:, None])  # (k, k) = B^T A
         W2 = penalty(evals_x[:k], evals_y[:k], np.diag(G).copy())
         C = solve_C(G, H, W2, o.beta)
-        if o.orthogonal:
-            C = _orthogonalise(C)
         t2 = time.perf_counter()
         last = it == o.iters - 1
         if not last:

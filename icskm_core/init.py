@@ -1,4 +1,4 @@
-"""Initial maps: from landmarks, automatic (eigenfunction signs), from a file."""
+"""Initial maps: from landmarks (a functional map fitted to landmark descriptors), automatic (eigenfunction signs)."""
 
 from __future__ import annotations
 
@@ -8,35 +8,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .nn import nearest
-from .orientation import CONFIDENT, OrientationProbe, quantile_distance
+from .orientation import CONFIDENT, OrientationProbe
 
 log = logging.getLogger(__name__)
 
-__all__ = ["from_landmarks", "landmark_fmap", "automatic", "automatic_start", "Start", "sign_candidates", "CONFIDENT"]
+__all__ = ["landmark_fmap", "automatic_start", "Start", "CONFIDENT"]
 
-
-
-def from_landmarks(mesh_x, mesh_y, pairs: np.ndarray) -> np.ndarray:
-    """Map each source vertex to the target vertex with the most similar
-    geodesic distances to the landmarks (trilateration), (n_x,).
-
-    Parameters
-    ----------
-    mesh_x, mesh_y : Mesh
-    pairs : (p, 2) int ndarray, p >= 3
-    """
-    from .geodesic import DistanceSolver
-
-    pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
-    if len(pairs) < 3:
-        raise ValueError(f"landmark initialisation needs at least 3 pairs, got {len(pairs)}")
-    sx, sy = DistanceSolver(mesh_x.V, mesh_x.F), DistanceSolver(mesh_y.V, mesh_y.F)
-    Dx = np.stack([sx.from_vertex(i) for i in pairs[:, 0]], axis=1) / np.sqrt(mesh_x.area)  # (n_x, p)
-    Dy = np.stack([sy.from_vertex(j) for j in pairs[:, 1]], axis=1) / np.sqrt(mesh_y.area)  # (n_y, p)
-    p2p = nearest(Dx, Dy)
-    p2p[pairs[:, 0]] = pairs[:, 1]
-    return p2p
 
 
 def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int = 20, beta: float = 0.1,
@@ -48,9 +25,9 @@ def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int 
     scale ``s``) on both shapes; C is fitted to carry the target's
     descriptors to the source's, with the eigenvalue-commutativity penalty
     ``(l_y,i - l_x,j)^2`` (weight ``beta``) that keeps it near-diagonal where
-    the descriptors say little.  Coarse and smooth where trilateration
-    (:func:`from_landmarks`) is sharp and brittle; the pipeline starts from
-    it (the 5-landmark rows of ``BENCHMARKS.md``).  ``distances``: the
+    the descriptors say little.  Coarse and smooth where a trilateration
+    (each vertex to the target vertex with the nearest landmark distances) is
+    sharp and brittle; the pipeline starts from it (the 5-landmark rows of ``BENCHMARKS.md``).  ``distances``: the
     landmarks' distance fields ``(D_x, D_y)`` when already computed
     (:class:`~icskm_core.anchors.Anchors`).
     """
@@ -76,45 +53,6 @@ def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int 
     W2 = (ly[:, None] - lx[None, :]) ** 2 / max(float(lx[-1]), 1e-12) ** 2
     # the pulled-back descriptors' coefficients are C^T B: solve B^T C ~ A^T column by column
     return solve_C(B @ B.T, B @ A.T, W2, beta)
-
-
-def sign_candidates(spec_x, spec_y, k0: int = 6, *, ambiguity: float = 0.6, max_free: int = 6) -> list[np.ndarray]:
-    """Candidate diagonal sign patterns for the first ``k0`` eigenfunctions.
-
-    Each non-constant eigenfunction's sign is fixed when its value
-    distribution matches one sign clearly better than the other (compared
-    by area-weighted quantile functions); antisymmetric eigenfunctions (those
-    that flip under an intrinsic symmetry) match both, and both signs are
-    enumerated.
-
-    Returns
-    -------
-    list of (k0 + 1,) float ndarray
-        Diagonals of candidate C's (entry 0, the constant, is +1).
-    """
-    q = np.linspace(0.01, 0.99, 99)
-    fixed = [1.0]
-    free = []
-    scores = []
-    for i in range(1, k0 + 1):
-        f, g = spec_x.evecs[:, i], spec_y.evecs[:, i]
-        dp = quantile_distance(f, spec_x.mass, g, spec_y.mass, q)
-        dm = quantile_distance(f, spec_x.mass, -g, spec_y.mass, q)
-        ratio = min(dp, dm) / max(dp, dm, 1e-12)
-        scores.append(ratio)
-        fixed.append(1.0 if dp <= dm else -1.0)
-        if ratio > ambiguity:
-            free.append(i)
-    # enumerate the most ambiguous ones first if there are too many
-    free = sorted(free, key=lambda i: -scores[i - 1])[:max_free]
-    out = []
-    for signs in itertools.product((1.0, -1.0), repeat=len(free)):
-        d = np.array(fixed)
-        for i, s in zip(free, signs):
-            d[i] = d[i] * s
-        out.append(d)
-    log.debug("sign candidates: ratios=%s free=%s -> %d candidates", np.round(scores, 2), free, len(out))
-    return out
 
 
 def near_degenerate_pairs(evals_x: np.ndarray, evals_y: np.ndarray, tol: float = 0.12) -> list[int]:
@@ -210,12 +148,6 @@ def _alternatives(results: list[dict], best: dict, mesh_y, spec_x, spec_y, T: np
             kept.append(im)
             out.append(Start(C=np.array(r["C"])))
     return tuple(out)
-
-
-def automatic(mesh_x, mesh_y, spec_x, spec_y, **kwargs) -> tuple[np.ndarray, dict]:
-    """:func:`automatic_start` as a dense map: ``(p2p, info)``."""
-    start, info = automatic_start(mesh_x, mesh_y, spec_x, spec_y, **kwargs)
-    return start.dense(spec_x, spec_y), info
 
 
 def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,

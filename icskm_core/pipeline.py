@@ -157,7 +157,7 @@ def match_iter(
     k = min(options.k, sx.k, sy.k)
     if k < options.k:
         log.warning("using k=%d (the meshes are too small for k=%d)", k, options.k)
-        options = replace(options, k=k, k_start=None if options.k_start is None else min(options.k_start, k))
+        options = options.with_k(k)
 
     anchors: Anchors | None = None
     if lm is not None:

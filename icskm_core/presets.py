@@ -41,7 +41,7 @@ from __future__ import annotations
 
 from .icskm import Options
 
-__all__ = ["PRESETS"]
+__all__ = ["PRESETS", "PRESET_NOTES", "describe_presets"]
 
 PRESETS: dict[str, Options] = {
     "paper": Options(),
@@ -50,3 +50,17 @@ PRESETS: dict[str, Options] = {
     "thorough": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, restarts=3,
                         max_runs=5),
 }
+
+#: one line per preset, for every place that offers the choice (CLI help, the studio's menu and tooltips)
+PRESET_NOTES: dict[str, str] = {
+    "paper": "Algorithm 1 as published (k = 200 fixed, 45 iterations, beta 0.1)",
+    "default": "the measured best recipe: coarse-to-fine k, beta 1, area-weighted samples, up to 3 runs while unsure",
+    "accurate": "default plus the bijective refinement of the final maps",
+    "thorough": "accurate with 3 restarts (up to 5 while unsure), the smoothest map kept",
+}
+assert PRESET_NOTES.keys() == PRESETS.keys()
+
+
+def describe_presets() -> str:
+    """Every preset and its line, for help texts."""
+    return "; ".join(f"{name}: {note}" for name, note in PRESET_NOTES.items())

@@ -19,7 +19,7 @@ from __future__ import annotations
 import itertools
 import logging
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Iterator, Union
 
 import numpy as np
@@ -126,7 +126,7 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
         yield SymmetryPhase("spectrum", f"{mesh.n_vertices} vertices{', cached' if spectrum.from_cache else ''}", timings["spectrum"])
     k = min(options.k, spectrum.k)
     if k < options.k:
-        options = replace(options, k=k, k_start=None if options.k_start is None else min(options.k_start, k))
+        options = options.with_k(k)
     Phi, lam = spectrum.evecs, spectrum.evals
 
     t = time.perf_counter()

@@ -22,7 +22,11 @@ def pair(tmp_path_factory):
 
 
 def _run(capsys, *argv):
-    code = main([str(a) for a in argv])
+    """Exit code, stdout, stderr; argparse's own usage errors (SystemExit) count as their exit code."""
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:
+        code = exc.code
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -68,21 +72,12 @@ def test_error_paths_exit_2_with_one_line(pair, tmp_path, capsys, setup, args, m
         name, content = setup.split(":", 1)
         (tmp_path / name).write_text(content)
     argv = [a.format(d=pair, t=tmp_path) for a in args]
-    with pytest.raises(SystemExit) if "--k" in argv and "0" in argv else _nothing():
-        code, out, err = _run(capsys, *argv)
-        assert code == 2
-        lines = [ln for ln in err.splitlines() if ln.startswith("icskm: error:")]
-        assert len(lines) == 1 and message in lines[0], err
-        assert "Traceback" not in err
-        assert not (tmp_path / "m").exists()  # nothing half-written
-
-
-class _nothing:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
+    code, out, err = _run(capsys, *argv)
+    assert code == 2
+    lines = [ln for ln in err.splitlines() if ln.startswith("icskm: error:")]
+    assert len(lines) == 1 and message in lines[0], err
+    assert "Traceback" not in err
+    assert not (tmp_path / "m").exists()  # nothing half-written
 
 
 def test_usage_errors_exit_2(capsys):

@@ -32,16 +32,20 @@ while True:
 def test_kill_during_map_writes(tmp_path, delay):
     n = 400_000  # a few MB per write: kills land mid-write often
     path = tmp_path / "map.txt"
+    from icskm_core.io import write_map
+
+    write_map(path, np.zeros(n, np.int64))  # the old file: after the kill, it or a whole new one is there
     p = subprocess.Popen([sys.executable, "-c", WRITER, str(path), str(n)], stdout=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "ready"
     time.sleep(delay)
     p.send_signal(signal.SIGKILL)
     p.wait()
-    if path.exists():  # the first write may not have finished
-        m = read_map(path, n, n)  # complete and valid, or this raises
-        assert m[0] in (0, n - 1) and (np.all(m == np.arange(n)) or np.all(m == np.arange(n)[::-1]))
-    for leftover in tmp_path.glob(".map.txt.*.tmp"):  # a killed writer may leave its temporary file,
-        assert leftover.name != "map.txt"  # which nothing reads
+    m = read_map(path, n, n)  # complete and valid, or this raises
+    whole = [np.zeros(n), np.arange(n), np.arange(n)[::-1]]
+    assert any(np.array_equal(m, w) for w in whole)
+    # a killed writer may leave its temporary file beside, never under the map's name
+    others = {f.name for f in tmp_path.iterdir()} - {"map.txt"}
+    assert all(name.startswith(".map.txt.") and name.endswith(".tmp") for name in others), others
 
 
 def test_kill_a_running_match(tmp_path):

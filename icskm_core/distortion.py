@@ -1,9 +1,13 @@
-"""Per-vertex kernel distortion of a map: the paper's Eq. 2, localised.
+"""Where a map is likely wrong, with no ground truth.
 
-Where no ground truth exists, this is what tells a good region of a map
-from a bad one: at a target vertex y with preimage x = phi^-1(y), compare
-the normalised kernel rows ``kY(y, a)`` and ``kX(x, x_a)`` over a fixed set
-of anchor vertices ``a`` of the target (and their preimages ``x_a``).
+:class:`LocalStretch` (the studio's quality view): how much the map changes
+distances between nearby target vertices, in relative units (0: the
+neighbourhood is carried rigidly; 1: distances double or collapse).
+
+:func:`per_vertex_distortion`: the paper's Eq. 2, localised: at a target
+vertex y with preimage x = phi^-1(y), compare the normalised kernel rows
+``kY(y, a)`` and ``kX(x, x_a)`` over a fixed set of anchor vertices ``a``
+of the target (and their preimages ``x_a``).
 """
 
 from __future__ import annotations
@@ -12,7 +16,54 @@ import numpy as np
 
 from .kernels import Kernel, parse_kernel
 
-__all__ = ["per_vertex_distortion"]
+__all__ = ["per_vertex_distortion", "LocalStretch"]
+
+
+class LocalStretch:
+    """Per target vertex, the map's relative change of distances to a few nearby vertices.
+
+    Each target vertex ``y`` gets up to ``PARTNERS`` partners ``y'`` at a distance between
+    ``RADIUS / 2`` and ``RADIUS`` (units of sqrt(area), chosen once); for a map with preimages
+    ``p2p_yx`` the stretch at ``y`` is ``mean |d_X(x, x') - d_Y(y, y')| / mean d_Y(y, y')`` with
+    ``x = p2p_yx[y]``, distances Euclidean and scaled by each shape's sqrt(area).  Near-isometric
+    shapes mapped right stay near 0 whatever their triangulations; a jump of the map (a limb sent
+    to another, a flip) shows as values near or above 1.  It costs two gathers per frame.
+    """
+
+    RADIUS = 0.04
+    PARTNERS = 6
+    #: partners are drawn among this many random target vertices, so that their spacing (about
+    #: 0.02 sqrt(area)) and hence the choice do not depend on the mesh's resolution
+    POOL = 2000
+
+    def __init__(self, V_y: np.ndarray, area_y: float, *, seed: int = 0):
+        from scipy.spatial import cKDTree
+
+        V_y = np.asarray(V_y, float)
+        self.scale_y = float(np.sqrt(area_y))
+        r = self.RADIUS * self.scale_y
+        rng = np.random.default_rng(seed)
+        pool = rng.choice(len(V_y), size=min(self.POOL, len(V_y)), replace=False)
+        d, j = cKDTree(V_y[pool]).query(V_y, k=min(32, len(pool)), distance_upper_bound=r)
+        d, j = d.reshape(len(V_y), -1), j.reshape(len(V_y), -1)
+        ok = np.isfinite(d) & (d >= r / 3)
+        key = np.where(ok, rng.random(d.shape), -1.0)  # a random choice among the partners in range
+        pick = np.argsort(-key, axis=1)[:, : self.PARTNERS]
+        rows = np.arange(len(V_y))[:, None]
+        self.valid = ok[rows, pick]
+        self.partners = np.where(self.valid, pool[np.minimum(j[rows, pick], len(pool) - 1)], -1)
+        self.d_y = np.where(self.valid, d[rows, pick], 0.0) / self.scale_y
+
+    def __call__(self, V_x: np.ndarray, area_x: float, p2p_yx: np.ndarray) -> np.ndarray:
+        """The stretch at every target vertex, (n_y,); 0 where a vertex has no partner in range."""
+        p2p_yx = np.asarray(p2p_yx)
+        V_x = np.asarray(V_x, float)
+        img = V_x[p2p_yx]
+        other = img[np.where(self.valid, self.partners, 0)]
+        d_x = np.linalg.norm(other - img[:, None, :], axis=2) / float(np.sqrt(area_x))
+        num = np.sum(np.abs(d_x - self.d_y) * self.valid, axis=1)
+        den = np.sum(self.d_y, axis=1)
+        return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
 
 
 def _normalised_rows(P: np.ndarray, A: np.ndarray, g: np.ndarray) -> np.ndarray:

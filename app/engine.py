@@ -1,15 +1,14 @@
-"""The studio's long work, as generators of plain-data events, and a process to run them in.
+"""The studio's long work, as generators of typed events, and a process to run them in.
 
-The events are what the window shows: ``("phase", text)``, ``("iteration",
-i, n, distortion, p2p_xy, p2p_yx, elapsed, distortion_map, error_map)``,
-``("evaluation", summary)``, ``("confidence", Confidence)``,
-``("landmarks", pairs, LandmarkCheck)``,
-``("result", SymmetryResult)``, and, from :class:`EngineProcess`,
-``("failed", EngineFailure)`` when the engine dies or raises: a failure is
-an event like any other, never an exception out of the relaying thread
-(superqt's worker swallows a ``RuntimeError`` from its generator without
-emitting ``finished``, which left the window busy for good).  This module
-imports neither Qt nor VTK.
+The events are the dataclasses of :mod:`app.events`: :class:`Progress`,
+:class:`MapFrame` (every frame's maps with their quality and error maps),
+:class:`Evaluation`, :class:`ConfidenceReady`, :class:`LandmarkReport`,
+:class:`SymmetryStep`, :class:`SymmetryDone`, and, from
+:class:`EngineProcess`, :class:`EngineFailure` when the engine dies or
+raises: a failure is an event like any other, never an exception out of
+the relaying thread (superqt's worker swallows a ``RuntimeError`` from its
+generator without emitting ``finished``, which left the window busy for
+good).  This module imports neither Qt nor VTK.
 
 :class:`EngineProcess` runs such a generator in a separate process and
 yields its events back.  Some of the engine's numpy calls hold Python's
@@ -24,9 +23,11 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
 
 import numpy as np
+
+from .events import (ConfidenceReady, EngineFailure, Evaluation, LandmarkReport, MapFrame, Progress, SymmetryDone,
+                     SymmetryStep)
 
 log = logging.getLogger(__name__)
 
@@ -49,38 +50,46 @@ def frame_label(opts, frame: int) -> str:
     return f"polish {frame - n_it - (opts.restarts > 1)}/{opts.polish}"
 
 
-def match_events(source, target, opts, pairs, init, want_distortion: bool, want_geodesic: bool):
-    """Run ICSKM on (source, target); yield the window's events (module docstring)."""
+class _Frames:
+    """Turns the maps of each frame into a :class:`MapFrame` with its quality and error maps."""
+
+    def __init__(self, source, target, opts, truth):
+        from icskm_core.distortion import LocalStretch
+
+        self.source, self.opts, self.truth = source, opts, truth
+        self.n = frame_count(opts)
+        self.stretch = LocalStretch(target.V, target.area)
+        self.bound = None  # geodesic distances on the source, once the truth is known (after the init)
+        self.t0 = time.perf_counter()
+
+    def start_error_map(self):
+        from icskm_core.geodesic import AnchorBound
+
+        self.bound = AnchorBound(self.source.V, self.source.F)
+
+    def __call__(self, frame, distortion, p2p_xy, p2p_yx, elapsed=None) -> MapFrame:
+        quality = self.stretch(self.source.V, self.source.area, p2p_yx)
+        error = None
+        if self.bound is not None:
+            # target vertex y is shown with the source's texture at p2p_yx[y]; its true match is truth_yx[y]
+            error = self.bound.between(p2p_yx, self.truth[1]) / np.sqrt(self.source.area)
+        return MapFrame(frame, self.n, frame_label(self.opts, frame), float(distortion), p2p_xy, p2p_yx,
+                        time.perf_counter() - self.t0 if elapsed is None else elapsed, quality, error)
+
+
+def match_events(source, target, opts, pairs, init, truth=None, evaluate=False):
+    """Run ICSKM on (source, target); yield the window's events (:mod:`app.events`).
+
+    ``truth``: ``(truth_xy, truth_yx)``, the true match of every source and target vertex, or None;
+    with it every frame has an error map, and ``evaluate`` adds the protocol's figures at the end.
+    """
     from icskm_core import match_iter
-    from icskm_core.distortion import per_vertex_distortion
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
-    from icskm_core.geodesic import AnchorBound
     from icskm_core.icskm import IterationState, maps_from_C
 
-    spectra = []
-    landmark_anchors = []
-    last_distortion, last_k, last_map, t_run = float("nan"), opts.k, None, time.perf_counter()
-    anchors = np.random.default_rng(0).choice(target.n_vertices, size=min(300, target.n_vertices), replace=False)
-
-    def distortion_map(p2p_yx, k):  # shown in place of the error when there is no ground truth
-        if not want_distortion or len(spectra) < 2:
-            return None
-        sx, sy = spectra
-        return per_vertex_distortion(sx.evecs[:, :k], sy.evecs[:, :k], sx.evals[:k], sy.evals[:k], p2p_yx, anchors,
-                                     opts.kernel)
-
-    bound = []  # the truth is known (same vertex order): geodesic error of every vertex, each frame
-
-    def error_map(p2p_yx):
-        if not bound:
-            return None
-        # target vertex y is shown with the source's texture at p2p_yx[y]; its true match is source vertex y
-        return bound[0].between(p2p_yx, np.arange(len(p2p_yx))) / np.sqrt(source.area)
-
-    def maps_of(p2p_yx, k):
-        return distortion_map(p2p_yx, k), error_map(p2p_yx)
-
-    n_frames, run = frame_count(opts), 0
+    spectra, landmark_anchors = [], []
+    frames = _Frames(source, target, opts, truth)
+    last_distortion, last_map, run = float("nan"), None, 0
     after_runs = opts.restarts * opts.iters + (opts.restarts > 1)  # frames before the polish
     for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
         if isinstance(ev, IterationState):
@@ -89,78 +98,51 @@ def match_events(source, target, opts, pairs, init, want_distortion: bool, want_
                                              anchors=landmark_anchors[0] if landmark_anchors else None)
             else:
                 p2p_xy, p2p_yx = ev.maps()
-            last_distortion, last_k, last_map = ev.distortion, ev.k, p2p_xy
-            yield ("iteration", run * opts.iters + ev.iteration, n_frames, ev.distortion, p2p_xy, p2p_yx,
-                   ev.elapsed, *maps_of(p2p_yx, ev.k))
+            last_distortion, last_map = ev.distortion, p2p_xy
+            yield frames(run * opts.iters + ev.iteration, ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
         elif ev.name == "select":  # the kept run's maps come back as a frame of their own
             st, (p2p_xy, p2p_yx) = ev.payload["state"], ev.payload["maps"]
-            last_distortion, last_k, last_map = st.distortion, st.k, p2p_xy
-            yield ("phase", f"{ev.name}: {ev.detail}")
-            yield ("iteration", after_runs, n_frames, st.distortion, p2p_xy, p2p_yx, time.perf_counter() - t_run,
-                   *maps_of(p2p_yx, st.k))
+            last_distortion, last_map = st.distortion, p2p_xy
+            yield Progress(ev.name, f"{ev.name}: {ev.detail}")
+            yield frames(after_runs, st.distortion, p2p_xy, p2p_yx)
         elif ev.name == "polish":
             r = ev.payload  # a RefineState: both maps refined on every vertex
             last_map = r.p2p_xy
-            yield ("iteration", after_runs + r.iteration, n_frames, last_distortion, r.p2p_xy,
-                   r.p2p_yx, time.perf_counter() - t_run, *maps_of(r.p2p_yx, last_k))
+            yield frames(after_runs + r.iteration, last_distortion, r.p2p_xy, r.p2p_yx)
         elif ev.name == "confidence":
-            yield ("confidence", ev.payload)
+            yield ConfidenceReady(ev.payload)
         elif ev.name == "anchors":  # which landmark pairs disagree with the others (icskm_core.anchors)
             landmark_anchors.append(ev.payload["anchors"])  # every frame's maps go through the landmarks
-            yield ("phase", f"{ev.name}: {ev.detail}")
-            yield ("landmarks", ev.payload["anchors"].pairs, ev.payload["check"])
+            yield Progress(ev.name, f"{ev.name}: {ev.detail}")
+            yield LandmarkReport(ev.payload["anchors"].pairs, ev.payload["check"])
         else:
             if ev.name == "spectrum":
                 spectra.append(ev.payload)
             elif ev.name == "restart":
                 run = ev.payload
-            yield ("phase", f"{ev.name}: {ev.detail}")
-            if ev.name == "init" and not want_distortion and not bound:
-                yield ("phase", "error map: geodesic distances from 256 anchors on the source")
-                bound.append(AnchorBound(source.V, source.F))
-    if want_geodesic and last_map is not None:
+            yield Progress(ev.name, f"{ev.name}: {ev.detail}")
+            if ev.name == "init" and truth is not None and frames.bound is None:
+                yield Progress("error map", "error map: geodesic distances from 256 anchors on the source")
+                frames.start_error_map()
+    if evaluate and truth is not None and last_map is not None:
         # the benchmark's figure for the map shown: geodesic error at 1024 evenly spread samples
-        yield ("phase", "evaluating: geodesic error at 1024 samples")
+        yield Progress("evaluation", "evaluating: geodesic error at 1024 samples")
         pts = ProtocolSamples.for_mesh(source).points
-        yield ("evaluation", summarise(geodesic_errors(target, last_map, pts, pts)))
+        yield Evaluation(summarise(geodesic_errors(target, last_map, truth[0][pts], pts)))
 
 
 def symmetry_events(mesh):
-    """Compute the self-map of ``mesh``; yield phases, iterations and finally ``("result", SymmetryResult)``."""
+    """Compute the self-map of ``mesh``; yield progress, steps and finally :class:`SymmetryDone`."""
     from icskm_core.icskm import IterationState
     from icskm_core.symmetry import SymmetryResult, symmetry_iter
 
     for ev in symmetry_iter(mesh):
         if isinstance(ev, SymmetryResult):
-            yield ("result", ev)
+            yield SymmetryDone(ev)
         elif isinstance(ev, IterationState):
-            yield ("iteration", ev.iteration, ev.n_iterations)
+            yield SymmetryStep(ev.iteration, ev.n_iterations)
         else:
-            yield ("phase", f"symmetry {ev.name}: {ev.detail}")
-
-
-@dataclass(frozen=True)
-class EngineFailure:
-    """Why the engine ended a run early, as the window shows it.
-
-    Attributes
-    ----------
-    kind : {"died", "input", "raised"}
-        The process ended without a word (killed, out of memory, a crash in
-        native code); the input was refused (an :class:`~icskm_core.errors.InputError`);
-        any other exception in the engine.
-    message : str
-        What happened, in one sentence.
-    hint : str
-        What to try.
-    """
-
-    kind: str
-    message: str
-    hint: str
-
-    def text(self) -> str:
-        return f"{self.message}. {self.hint}"
+            yield Progress(ev.name, f"symmetry {ev.name}: {ev.detail}")
 
 
 HINT_DIED = ("The system may have run out of memory: try fewer eigenfunctions (k), fewer samples, "
@@ -245,7 +227,7 @@ class EngineProcess:
     """``fn(*args)`` (a generator function of this module) run in a process of its own.
 
     Iterate over :meth:`events` (from a worker thread): it yields the
-    generator's events as they arrive, ends with ``("failed", EngineFailure)``
+    generator's events as they arrive, ends with an :class:`EngineFailure`
     when the generator raised or the process died, and ends the process
     when closed early.  :meth:`stop` ends it from any thread; after it
     :meth:`events` returns at once, without a failure.
@@ -289,12 +271,12 @@ class EngineProcess:
                         self._proc.wait(timeout=5)
                     except Exception:  # noqa: BLE001 - still alive after its pipe broke: end it
                         self._proc.kill()
-                    yield ("failed", failure_of_exit(self._proc.returncode))
+                    yield failure_of_exit(self._proc.returncode)
                     return
                 if msg[0] == "event":
                     yield msg[1]
                 elif msg[0] == "raised":
-                    yield ("failed", failure_of_exception(msg[1]))
+                    yield failure_of_exception(msg[1])
                     return
                 else:
                     return
@@ -304,6 +286,15 @@ class EngineProcess:
                 self._proc.wait(timeout=5)
             finally:
                 self._proc.stdout.close()
+
+    @property
+    def pid(self) -> int:
+        return self._proc.pid
+
+    @property
+    def running(self) -> bool:
+        """The process is alive."""
+        return self._proc.poll() is None
 
     def stop(self) -> None:
         """End the process now (from any thread); :meth:`events` then returns."""

@@ -63,8 +63,34 @@ class Frame:
     p2p_xy: np.ndarray
     p2p_yx: np.ndarray
     elapsed: float
-    distortion_map: np.ndarray | None = None  # per target vertex, when there is no ground truth
-    error_map: np.ndarray | None = None  # per target vertex: geodesic error (a lower bound), when the truth is known
+    quality: np.ndarray | None = None  # per target vertex: the map's local stretch (no truth needed)
+    error: np.ndarray | None = None  # per target vertex: geodesic error (a lower bound), when the truth is known
+
+
+#: how the target is coloured: the source's texture carried across, the map's local stretch (no truth
+#: needed), the error against a known truth, or the source's self-map (symmetry)
+COLOUR_MODES = ("texture", "quality", "error", "symmetry")
+
+
+@dataclass(frozen=True)
+class Texture:
+    """What the texture view carries: ``image`` is ``"colours"`` (the file's vertex colours, else a
+    colour ramp), ``"checker"``, ``"uvgrid"`` or an image file; ``uv`` where the source's texture
+    coordinates come from (:data:`icskm_core.texture.PROJECTIONS`)."""
+
+    image: str = "colours"
+    uv: str = "cylinder"
+
+    @property
+    def is_image(self) -> bool:
+        return self.image != "colours"
+
+
+def same_triangulation(a, b) -> bool:
+    """The two meshes share vertex count and triangles: their files say vertex i matches vertex i
+    (a benchmark class, a body registration)."""
+    return a is not None and b is not None and a.n_vertices == b.n_vertices and a.F.shape == b.F.shape \
+        and bool(np.array_equal(a.F, b.F))
 
 
 @dataclass
@@ -77,6 +103,16 @@ class Session:
     p2p_yx: np.ndarray | None = None
     frames: list = field(default_factory=list)
     symmetry: object = None  # SymmetryResult of the source, when computed
+    preset: str = "paper"
+    colour_mode: str = "texture"
+    texture: Texture = field(default_factory=Texture)
+    texture_uv: np.ndarray | None = None  # the source's texture coordinates for an image texture, (n_x, 2)
+    truth_by_order: bool = False  # the user's (or the files') word that vertex i matches vertex i
+    truth_map: np.ndarray | None = None  # a ground-truth map file, source -> target
+    confidence: object = None  # the last run's Confidence
+    landmark_check: tuple | None = None  # (pairs, LandmarkCheck) of the last run's landmarks
+    evaluation: object = None  # the last run's Evaluation (the truth known)
+    repick: bool = False  # the next pick moves the selected landmark instead of adding one
     autosave_path: Path | None = None
     dirty: bool = False
     _undo: list = field(default_factory=list, repr=False)
@@ -98,20 +134,95 @@ class Session:
             raise ValueError(side)
         mesh = read_mesh(path)
         mesh.check_usable()
+        self.set_mesh(side, mesh)
+
+    def set_mesh(self, side: str, mesh) -> None:
+        """A mesh already read: the map, the landmarks and the truth start afresh."""
         setattr(self, side, mesh)
         self.p2p_xy = self.p2p_yx = None
         self.frames = []
+        self._shown = -1
+        self.confidence = self.landmark_check = self.evaluation = None
         if side == "source":
             self.symmetry = None
+            self.texture_uv = None
+        self.truth_map = None
+        self.truth_by_order = same_triangulation(self.source, self.target)
         self._set_landmarks(Landmarks(), undoable=False)
         self._undo.clear()
         self._redo.clear()
         self.dirty = False
+        if self.colour_mode == "error" and not self.ground_truth_known():
+            self.colour_mode = "quality"
         self._emit("mesh", side)
 
+    # ------------------------------------------------------------ truth and views
     def ground_truth_known(self) -> bool:
-        """Same vertex count: the benchmark's convention that vertex i matches vertex i."""
-        return self.source is not None and self.target is not None and self.source.n_vertices == self.target.n_vertices
+        """A truth to measure the map against: a ground-truth map file, or vertex order (the user's
+        word, on by default when both files have the same triangles: :func:`same_triangulation`)."""
+        return self.truth() is not None
+
+    def truth(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(truth_xy, truth_yx)``: the true match of every source vertex and of every target vertex."""
+        if self.source is None or self.target is None:
+            return None
+        if self.truth_map is not None:
+            from scipy.spatial import cKDTree
+
+            xy = self.truth_map
+            yx = cKDTree(np.asarray(self.target.V)[xy]).query(np.asarray(self.target.V))[1]  # nearest true image
+            return xy, np.asarray(yx, np.int64)
+        if self.truth_by_order and self.source.n_vertices == self.target.n_vertices:
+            ident = np.arange(self.source.n_vertices)
+            return ident, ident
+        return None
+
+    def set_truth_by_order(self, on: bool) -> None:
+        self.truth_by_order = bool(on)
+        if self.colour_mode == "error" and not self.ground_truth_known():
+            self.colour_mode = "quality"
+        self._emit("truth")
+
+    def load_truth(self, path) -> None:
+        """A ground-truth map file (one target vertex per source vertex, as ``icskm eval`` reads)."""
+        from icskm_core.io import read_map
+
+        if self.source is None or self.target is None:
+            raise LandmarkError("load both meshes before their ground truth")
+        self.truth_map = read_map(path, self.source.n_vertices, self.target.n_vertices)
+        self._emit("truth")
+
+    def set_colour_mode(self, mode: str) -> None:
+        if mode not in COLOUR_MODES:
+            raise ValueError(mode)
+        if mode == "error" and not self.ground_truth_known():
+            raise InputError("no ground truth for these meshes: load a ground-truth map, or say that vertex order "
+                             "is the correspondence (View panel); the quality view needs none")
+        self.colour_mode = mode
+        self._emit("mode", mode)
+
+    def set_texture(self, texture: Texture) -> None:
+        self.texture = texture
+        self._emit("texture")
+
+    def set_report(self, **kw) -> None:
+        """What the last run reported: ``confidence=``, ``landmark_check=``, ``evaluation=``."""
+        for k, v in kw.items():
+            if k not in ("confidence", "landmark_check", "evaluation"):
+                raise ValueError(k)
+            setattr(self, k, v)
+        self._emit("run")
+
+    def suspect_landmarks(self) -> dict:
+        """Rows the last run's consistency check found at odds with the others: {row: message}.
+        Only while the landmarks are the ones checked (an edit makes the check stale)."""
+        if self.landmark_check is None:
+            return {}
+        pairs, check = self.landmark_check
+        current = self.landmark_array()
+        if current.shape != pairs.shape or not np.array_equal(current, pairs):
+            return {}
+        return dict(zip(np.flatnonzero(check.suspect).tolist(), check.messages()))
 
     # ------------------------------------------------------------ landmarks
     def _set_landmarks(self, lm: Landmarks, *, undoable: bool = True) -> None:
@@ -136,6 +247,21 @@ class Session:
             self._set_landmarks(Landmarks(lm.source + (vertex,), lm.target, lm.names))
         else:
             self._set_landmarks(Landmarks(lm.source, lm.target + (vertex,), lm.names))
+
+    def place(self, side: str, vertex: int, selected: int | None = None) -> None:
+        """A click on a surface: a new pick, or, while :attr:`repick` is set and a row is selected,
+        that landmark moved on this side (re-pick then ends)."""
+        if self.repick and selected is not None:
+            if selected >= len(self.landmarks.on(side)):
+                raise LandmarkError(f"landmark {selected + 1} has no {side} vertex to move")
+            self.move(side, selected, vertex)
+            self.set_repick(False)
+            return
+        self.pick(side, vertex)
+
+    def set_repick(self, on: bool) -> None:
+        self.repick = bool(on)
+        self._emit("repick", self.repick)
 
     def move(self, side: str, index: int, vertex: int) -> None:
         """Re-pick landmark ``index`` on one side."""
@@ -180,28 +306,28 @@ class Session:
         return self.landmarks.pairs()
 
     def load_landmarks(self, path, path_target=None) -> None:
-        """Read landmark pairs: the studio's JSON, ``i j`` text, or two ``.pid`` files.
-
-        Checked against the loaded meshes first; on error nothing changes.
-        """
-        from icskm_core.io import read_landmarks, read_pid
+        """Read landmark pairs: the studio's JSON, ``i j`` text, or one file per shape: two ``.pid``
+        files, or two of MeshLab's ``.pp`` / 3D Slicer's ``.mrk.json`` (points snapped to vertices,
+        names kept).  Checked against the loaded meshes first; on error nothing changes."""
+        from icskm_core.points import read_pairs
         from icskm_core.validation import check_landmarks
 
         if self.source is None or self.target is None:
             raise LandmarkError("load both meshes before their landmarks")
-        if path_target is not None or str(path).endswith(".pid"):
-            if path_target is None:
-                raise LandmarkError("a .pid file lists one shape's points: give the source's and the target's", path)
-            px, py = read_pid(path), read_pid(path_target)
-            if len(px) != len(py):
-                raise LandmarkError(f"the .pid files list {len(px)} and {len(py)} points", path)
-            pairs, names = np.stack([px, py], 1), [""] * len(px)
-        else:
-            lmk = read_landmarks(path)
-            pairs, names = lmk.pairs, list(lmk.names)
+        pairs, names = read_pairs(path, path_target, self.source, self.target)
         pairs = check_landmarks(pairs, self.source.n_vertices, self.target.n_vertices, path=path)
         self._set_landmarks(Landmarks(tuple(int(i) for i in pairs[:, 0]), tuple(int(j) for j in pairs[:, 1]),
                                       tuple(n or "" for n in names)))
+
+    def save_points(self, path_source, path_target=None) -> None:
+        """The pairs as one ``.pp`` or ``.mrk.json`` file per shape (MeshLab, 3D Slicer); the target's
+        file defaults to the source's name with ``_target``."""
+        from icskm_core.points import write_pair
+
+        if not self.landmarks.n_pairs:
+            raise LandmarkError("no landmark pairs to export")
+        lm = self.landmarks
+        write_pair(path_source, path_target, self.source, self.target, lm.pairs(), [lm.name(i) for i in range(lm.n_pairs)])
 
     def save_landmarks(self, path) -> None:
         """Write the pairs as the studio's JSON (vertex ids, positions, mesh files); atomic."""
@@ -222,13 +348,13 @@ class Session:
             log.warning("autosave to %s failed: %s", self.autosave_path, exc)
 
     # ------------------------------------------------------------ runs
-    def set_result(self, p2p_xy, p2p_yx, iteration: int, distortion: float, elapsed: float = 0.0, distortion_map=None,
-                   error_map=None) -> None:
+    def set_result(self, p2p_xy, p2p_yx, iteration: int, distortion: float, elapsed: float = 0.0, quality=None,
+                   error=None) -> None:
         p2p_xy, p2p_yx = np.asarray(p2p_xy), np.asarray(p2p_yx)
         self.p2p_xy, self.p2p_yx = p2p_xy, p2p_yx
         if iteration == 1:
             self.frames = []
-        self.frames.append(Frame(iteration, distortion, p2p_xy, p2p_yx, elapsed, distortion_map, error_map))
+        self.frames.append(Frame(iteration, distortion, p2p_xy, p2p_yx, elapsed, quality, error))
         self._shown = len(self.frames) - 1
         self._emit("map", iteration)
 
@@ -245,23 +371,26 @@ class Session:
 
     _shown: int = -1
 
-    def distortion_per_target_vertex(self) -> np.ndarray | None:
-        """The shown iteration's per-vertex kernel distortion (computed by the
-        worker when there is no ground truth), or None."""
+    def shown_frame(self) -> Frame | None:
         if not self.frames or self._shown < 0:
             return None
-        return self.frames[min(self._shown, len(self.frames) - 1)].distortion_map
+        return self.frames[min(self._shown, len(self.frames) - 1)]
+
+    def quality_per_target_vertex(self) -> np.ndarray | None:
+        """The shown iteration's local stretch per target vertex
+        (:class:`icskm_core.distortion.LocalStretch`), or None before a run."""
+        f = self.shown_frame()
+        return None if f is None else f.quality
 
     def error_per_target_vertex(self) -> np.ndarray | None:
         """The shown iteration's error of each target vertex y: the geodesic
-        distance on the source from its image to its true match (vertex y, the
-        same index), divided by sqrt(area).  It is the largest of two lower
+        distance on the source from its image to its true match (``truth()``),
+        divided by sqrt(area).  It is the largest of two lower
         bounds (Euclidean, and through 256 anchors:
         :class:`icskm_core.geodesic.AnchorBound`), computed by the worker.
         None without ground truth."""
-        if not self.ground_truth_known() or not self.frames or self._shown < 0:
-            return None
-        return self.frames[min(self._shown, len(self.frames) - 1)].error_map
+        f = self.shown_frame()
+        return None if f is None or not self.ground_truth_known() else f.error
 
     def set_symmetry(self, result) -> None:
         self.symmetry = result

@@ -87,11 +87,11 @@ def main() -> None:
         """A landmark dragged along the source surface (app.drag): wall time of each mouse move."""
         x0, y0 = w.view_source.width() // 2, w.view_source.height() // 2
         s.clear_landmarks()
-        s.pick("source", w._snap("source", w._drag["source"].pick(x0, y0)))
-        x, y = w._drag["source"]._display(s.source.V[s.landmarks.source[0]])[:2].round().astype(int)
+        s.pick("source", w.snap("source", w.drags["source"].pick(x0, y0)))
+        x, y = w.drags["source"]._display(s.source.V[s.landmarks.source[0]])[:2].round().astype(int)
         ir.SetEventInformation(int(x), int(y))
         ir.InvokeEvent("LeftButtonPressEvent")
-        assert w._drag["source"].row == 0, "the press did not grab the landmark"
+        assert w.drags["source"].row == 0, "the press did not grab the landmark"
         ts = frame_times(lambda i: (ir.SetEventInformation(int(x), int(y) + 2 * (i + 2)), ir.InvokeEvent("MouseMoveEvent")),
                          count)
         ir.InvokeEvent("LeftButtonReleaseEvent")
@@ -100,9 +100,9 @@ def main() -> None:
 
     lm_drag = landmark_drag(23)
     lod = drag(43)
-    proxies, w._proxy = w._proxy, {}  # the same drag drawing the full meshes
+    proxies, w.views.proxies = w.views.proxies, {}  # the same drag drawing the full meshes
     full = drag(23)
-    w._proxy = proxies
+    w.views.proxies = proxies
     upd = frame_times(new_map, 23)
     px = next(iter(proxies.values()), None)
     res = {"machine": machine(), "vertices": n, "triangles": int(len(s.target.F)),

@@ -61,19 +61,19 @@ def main() -> None:
     wall = time.perf_counter() - t0
     timer.stop()
     worst = max(gaps) if gaps else float("nan")
-    upd = w.update_seconds
+    upd = w.views.update_seconds
     # what the GUI thread was doing during its longest stalls: an update overlapping the stall, or something else
     stalls = []
     for i in sorted(range(len(gaps)), key=lambda i: -gaps[i])[:5]:
         start, end = ends[i] - gaps[i], ends[i]
-        inside = [k for k, t in enumerate(w.update_started) if start - 0.001 <= t <= end]
+        inside = [k for k, t in enumerate(w.views.update_started) if start - 0.001 <= t <= end]
         stalls.append({"ms": 1000 * (gaps[i] - 0.010), "at_s": start - t0,
                        "updates_inside": [{"update": k + 1, "ms": 1000 * upd[k]} for k in inside]})
     res = {"machine": machine(), "iterations": iters, "wall_s": wall, "max_gui_block_ms": 1000 * (worst - 0.010),
            "p99_gui_block_ms": 1000 * (sorted(gaps)[int(0.99 * (len(gaps) - 1))] - 0.010) if gaps else None,
            "updates": len(upd), "max_update_ms": 1000 * max(upd) if upd else None,
            "median_update_ms": 1000 * sorted(upd)[len(upd) // 2] if upd else None, "last_error": w.last_error,
-           "run_stand_in": w.run_stand_in,
+           "run_stand_in": w.views.run_stand_in,
            "longest_stalls": stalls}
     print(f"studio david0 -> david12, {iters} iterations, {wall:.0f} s: GUI thread blocked at most "
           f"{res['max_gui_block_ms']:.0f} ms (99th percentile {res['p99_gui_block_ms']:.0f} ms); "

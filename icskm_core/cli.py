@@ -348,6 +348,38 @@ def _flipped_truth(a, Y, truth, pid_pairs):
     return sym[truth]
 
 
+def _cmd_texture(a) -> int:
+    """The target with the source's texture carried through a map: OBJ + MTL + PNG, or a coloured PLY."""
+    from scipy.spatial import cKDTree
+
+    from . import texture as T
+    from .io import read_map
+    from .mesh import read_mesh
+
+    X, Y = read_mesh(a.source), read_mesh(a.target)
+    p2p_xy = read_map(a.map, X.n_vertices, Y.n_vertices)
+    if a.inverse:
+        p2p_yx = read_map(a.inverse, Y.n_vertices, X.n_vertices)
+    else:  # each target vertex takes the source vertex whose image lies nearest it
+        p2p_yx = cKDTree(np.asarray(Y.V)[p2p_xy]).query(np.asarray(Y.V))[1]
+    try:
+        uv_x = T.project_uv(X.V, a.uv, uv=X.uv)
+    except ValueError as exc:
+        raise InputError(str(exc), a.source) from None
+    img = T.image(a.image)
+    uv_y = T.pull_back(uv_x, p2p_yx)
+    out = a.output
+    if str(out).lower().endswith(".ply"):
+        T.write_colour_ply(out, Y.V, Y.F, T.sample(img, uv_y))
+        written = [out]
+    else:
+        corners = T.corner_uv(uv_y, Y.F, a.uv in T.PERIODIC)
+        written = T.write_textured_obj(out, Y.V, Y.F, corners, img, normals=Y.vertex_normals)
+        log.info("torn checker cells on the target: %.1f %% of its triangles", 100 * T.broken_cells(corners))
+    print("wrote " + ", ".join(str(w) for w in written))
+    return 0
+
+
 def _cmd_cache(a) -> int:
     from . import cache
 
@@ -440,6 +472,19 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--no-cache", action="store_true")
     b.add_argument("-q", "--quiet", action="store_true")
     b.set_defaults(func=_cmd_bench)
+
+    t = sub.add_parser("texture", help="carry an image texture from SRC to TGT through a map (OBJ + MTL + PNG, or PLY)")
+    t.add_argument("source", metavar="SRC")
+    t.add_argument("target", metavar="TGT")
+    t.add_argument("map", metavar="MAP", help="the map SRC -> TGT (as `icskm match -o` writes it)")
+    t.add_argument("--inverse", metavar="MAP_YX", help="the map TGT -> SRC (`--inverse-out`); default: from MAP")
+    t.add_argument("--image", default="checker", help="checker, uvgrid, or a PNG/JPG file (default checker)")
+    from .texture import PROJECTIONS
+
+    t.add_argument("--uv", choices=PROJECTIONS, default="cylinder",
+                   help="texture coordinates on SRC: the file's (OBJ vt), a front view, cylindrical or spherical")
+    t.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.obj (+ OUT.mtl, OUT.png) or OUT.ply")
+    t.set_defaults(func=_cmd_texture)
 
     c = sub.add_parser("cache", help="show or clear the eigenpair cache")
     c.add_argument("action", choices=["info", "clear"], nargs="?", default="info")

@@ -28,13 +28,21 @@ class LocalStretch:
     ``x = p2p_yx[y]``, distances Euclidean and scaled by each shape's sqrt(area).  Near-isometric
     shapes mapped right stay near 0 whatever their triangulations; a jump of the map (a limb sent
     to another, a flip) shows as values near or above 1.  It costs two gathers per frame.
+
+    ``RADIUS`` = 0.08 was chosen by the area under the ROC curve of the stretch for vertices mapped
+    over 0.05 away (``benchmarks/quality_map.py``): every leave-one-class-out fold picked 0.08 of
+    0.06-0.24.  The stretch sees where a map tears or jumps; a region carried whole to the wrong place
+    (a mirrored limb) stretches only at its border.
     """
 
-    RADIUS = 0.04
+    RADIUS = 0.08
     PARTNERS = 6
-    #: partners are drawn among this many random target vertices, so that their spacing (about
-    #: 0.02 sqrt(area)) and hence the choice do not depend on the mesh's resolution
-    POOL = 2000
+
+    @property
+    def pool(self) -> int:
+        """Partners are drawn among this many random target vertices, about RADIUS / 2 apart, so that
+        the choice does not depend on the mesh's resolution."""
+        return int(np.ceil(4 / self.RADIUS**2))
 
     def __init__(self, V_y: np.ndarray, area_y: float, *, seed: int = 0):
         from scipy.spatial import cKDTree
@@ -43,7 +51,7 @@ class LocalStretch:
         self.scale_y = float(np.sqrt(area_y))
         r = self.RADIUS * self.scale_y
         rng = np.random.default_rng(seed)
-        pool = rng.choice(len(V_y), size=min(self.POOL, len(V_y)), replace=False)
+        pool = rng.choice(len(V_y), size=min(self.pool, len(V_y)), replace=False)
         d, j = cKDTree(V_y[pool]).query(V_y, k=min(32, len(pool)), distance_upper_bound=r)
         d, j = d.reshape(len(V_y), -1), j.reshape(len(V_y), -1)
         ok = np.isfinite(d) & (d >= r / 3)

@@ -320,7 +320,9 @@ def _ply_colors(point_data: dict, n: int) -> np.ndarray | None:
     names = [("red", "green", "blue"), ("r", "g", "b"), ("diffuse_red", "diffuse_green", "diffuse_blue")]
     for rgb in names:
         if all(c in point_data for c in rgb):
+            # meshio reads PLY "uchar" properties as int8 (200 comes back as -56): colours are unsigned bytes
             arrs = [np.asarray(point_data[c]) for c in rgb]
+            arrs = [a.view(np.uint8) if a.dtype == np.int8 else a for a in arrs]
             if all(a.shape == (n,) for a in arrs):
                 c = np.stack(arrs, 1).astype(np.float64)
                 integer = all(np.issubdtype(a.dtype, np.integer) for a in arrs)

@@ -12,7 +12,7 @@ whole image across itself.  :func:`corner_uv` moves such corners by whole
 turns (``u +/- 1``) so that every triangle's corners are within half a turn of
 each other; with the image repeated, the seam disappears.  A correct map
 then shows whole checker cells; :func:`broken_cells` counts the triangles
-that do not (a seam or a fold of the map).
+that do not (a seam, or a jump of the map).
 """
 
 from __future__ import annotations
@@ -89,9 +89,15 @@ def image(name_or_path) -> np.ndarray:
 
 
 def _principal_frame(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Centre and principal axes (rows, most spread first) of a point set."""
+    """Centre and principal axes (rows, most spread first) of a point set, each axis turned towards
+    the side with the larger third moment, so that the same shape (read back rounded, or moved) gets
+    the same frame and hence the same texture coordinates; the third axis completes a right-handed frame."""
     c = V.mean(0)
     _, _, Vt = np.linalg.svd(V - c, full_matrices=False)
+    for i in range(2):
+        if np.sum(((V - c) @ Vt[i]) ** 3) < 0:
+            Vt[i] = -Vt[i]
+    Vt[2] = np.cross(Vt[0], Vt[1])
     return c, Vt
 
 
@@ -161,16 +167,14 @@ def sample(img: np.ndarray, uv: np.ndarray) -> np.ndarray:
 
 def broken_cells(T: np.ndarray, cells: int = CELLS) -> float:
     """Fraction of triangles whose corners' texture coordinates span more than one cell of a
-    ``cells`` x ``cells`` image, or whose coordinates fold (turn the other way than most): where a
-    checker cell is torn (a seam, a fold or a jump of the map)."""
+    ``cells`` x ``cells`` image: where a checker cell is torn (a seam, or a jump of the map).
+    Compare a target's figure with its source's own (a projection tears some cells by itself,
+    near a cylinder's axis or a sphere's poles)."""
     T = np.asarray(T, float)
+    if not len(T):
+        return 0.0
     span = T.max(1) - T.min(1)
-    torn = (span > 1.0 / cells).any(1)
-    e1, e2 = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
-    signed = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    major = np.sign(np.sum(np.sign(signed))) or 1.0
-    folded = np.sign(signed) == -major
-    return float(np.mean(torn | folded)) if len(T) else 0.0
+    return float(np.mean((span > 1.0 / cells).any(1)))
 
 
 # ---------------------------------------------------------------- files for other tools

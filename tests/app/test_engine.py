@@ -5,6 +5,7 @@ import os
 import pytest
 
 from app.engine import ENGINE_NICE, EngineProcess, failure_of_exit, symmetry_events
+from app.events import EngineFailure, Progress
 from app.model import demo_paths
 from icskm_core import read_mesh
 
@@ -17,21 +18,21 @@ def test_engine_process_yields_the_cpu_to_the_gui(monkeypatch):
     events = engine.events()
     first = next(events)  # the process is serving: its priority is set
     try:
-        assert first[0] == "phase"
+        assert isinstance(first, Progress) and first.step == "spectrum"
         mine = os.getpriority(os.PRIO_PROCESS, 0)
-        theirs = os.getpriority(os.PRIO_PROCESS, engine._proc.pid)
+        theirs = os.getpriority(os.PRIO_PROCESS, engine.pid)
         assert theirs == min(19, mine + ENGINE_NICE)
     finally:
         events.close()
-    assert engine._proc.poll() is not None  # closing the events ends the process
+    assert not engine.running  # closing the events ends the process
 
 
 def test_a_failure_in_the_engine_is_the_last_event():
     engine = EngineProcess(symmetry_events, None)  # not a mesh: the generator raises in the child
     events = list(engine.events())
-    kind, failure = events[-1]
-    assert kind == "failed" and failure.kind == "raised" and "AttributeError" in failure.message
-    assert engine._proc.poll() is not None
+    failure = events[-1]
+    assert isinstance(failure, EngineFailure) and failure.kind == "raised" and "AttributeError" in failure.message
+    assert not engine.running
 
 
 def test_a_killed_engine_is_reported(tmp_path):
@@ -39,9 +40,9 @@ def test_a_killed_engine_is_reported(tmp_path):
     engine = EngineProcess(symmetry_events, mesh)
     events = engine.events()
     next(events)
-    engine._proc.kill()  # as if it crashed in native code
-    kind, failure = list(events)[-1]
-    assert kind == "failed" and failure.kind == "died" and "SIGKILL" in failure.message
+    os.kill(engine.pid, 9)  # as if it crashed in native code
+    failure = list(events)[-1]
+    assert isinstance(failure, EngineFailure) and failure.kind == "died" and "SIGKILL" in failure.message
     assert "fewer eigenfunctions" in failure.text()
 
 
@@ -56,4 +57,4 @@ def test_a_stopped_engine_ends_without_a_failure():
     events = engine.events()
     next(events)
     engine.stop()  # cancel
-    assert all(e[0] != "failed" for e in events)
+    assert not any(isinstance(e, EngineFailure) for e in events)

@@ -19,17 +19,18 @@ if not os.environ.get("DISPLAY"):
 from PySide6 import QtCore  # noqa: E402
 
 from app.model import Session, demo_paths  # noqa: E402
-from app.window import CANCEL_WITHIN, StudioWindow  # noqa: E402
+from app.runner import CANCEL_WITHIN  # noqa: E402
+from app.window import StudioWindow  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _ready(w) -> bool:
-    return w.run_button.isEnabled() and not w.cancel_button.isEnabled() and w._worker is None
+    return w.run_button.isEnabled() and not w.cancel_button.isEnabled() and not w.runner.busy
 
 
 def _kill_engine(w):
-    os.kill(w._engine._proc.pid, signal.SIGKILL)  # as the out-of-memory killer would
+    os.kill(w.runner.engine.pid, signal.SIGKILL)  # as the out-of-memory killer would
 
 
 def _run_to_end(w, qtbot):
@@ -53,7 +54,7 @@ def test_a_killed_engine_is_reported_and_run_works_again(window, qtbot, when):
     with qtbot.waitSignal(w.run_finished, timeout=60000):
         qtbot.mouseClick(w.run_button, QtCore.Qt.MouseButton.LeftButton)
         if when == "preparation":
-            qtbot.waitUntil(lambda: w._engine is not None and w._engine._proc.poll() is None, timeout=10000)
+            qtbot.waitUntil(lambda: w.runner.engine is not None and w.runner.engine.running, timeout=10000)
             _kill_engine(w)
         elif when == "iterations":
             qtbot.waitUntil(lambda: len(w.session.frames) >= 2, timeout=60000)
@@ -80,10 +81,10 @@ def test_an_input_error_inside_the_engine_is_reported(window, qtbot):
 
 def test_an_exception_inside_the_engine_is_reported(window, qtbot, monkeypatch):
     import app.engine
-    import app.window
+    import app.runs
 
     # a generator that raises in the engine process (a real exception there, named in the window)
-    monkeypatch.setattr(app.window, "match_events", app.engine.symmetry_events)
+    monkeypatch.setattr(app.runs, "match_events", app.engine.symmetry_events)
     with qtbot.waitSignal(window.run_finished, timeout=60000):
         window.start_run()
     assert _ready(window) and window.failure.kind == "raised" and "TypeError" in window.status.text()
@@ -92,8 +93,8 @@ def test_an_exception_inside_the_engine_is_reported(window, qtbot, monkeypatch):
 def test_cancel_always_ends_within_two_seconds(window, qtbot):
     w = window
     qtbot.mouseClick(w.run_button, QtCore.Qt.MouseButton.LeftButton)
-    qtbot.waitUntil(lambda: w._engine is not None and w._engine._proc.poll() is None, timeout=10000)
-    w._engine._proc.send_signal(signal.SIGSTOP)  # a frozen engine: not even reading its pipe
+    qtbot.waitUntil(lambda: w.runner.engine is not None and w.runner.engine.running, timeout=10000)
+    os.kill(w.runner.engine.pid, signal.SIGSTOP)  # a frozen engine: not even reading its pipe
     t = time.perf_counter()
     with qtbot.waitSignal(w.run_finished, timeout=int(1000 * (CANCEL_WITHIN + 1))):
         qtbot.mouseClick(w.cancel_button, QtCore.Qt.MouseButton.LeftButton)
@@ -117,7 +118,13 @@ def test_twenty_run_cancel_cycles_leak_nothing(window, qtbot):
             qtbot.mouseClick(w.cancel_button, QtCore.Qt.MouseButton.LeftButton)
         assert _ready(w)
     qtbot.wait(500)
-    engines = [p for p in me.children(recursive=True) if "app.engine" in " ".join(p.cmdline())]
+    def engine_alive(p):
+        try:  # a dead child not yet reaped (a zombie) runs nothing: not a leak
+            return p.status() != psutil.STATUS_ZOMBIE and "app.engine" in " ".join(p.cmdline())
+        except (psutil.ZombieProcess, psutil.NoSuchProcess):
+            return False
+
+    engines = [p for p in me.children(recursive=True) if engine_alive(p)]
     assert len(engines) == 0, engines
     assert QtCore.QThreadPool.globalInstance().activeThreadCount() == 0  # no relay thread left behind
     assert me.memory_info().rss <= 1.1 * rss0, (me.memory_info().rss, rss0)
@@ -135,10 +142,10 @@ def test_closing_the_window_during_a_run_never_hangs(qtbot):
     qtbot.waitExposed(w)
     w.start_run()
     qtbot.waitUntil(lambda: len(w.session.frames) >= 1, timeout=60000)
-    proc = w._engine._proc
+    engine = w.runner.engine
     t = time.perf_counter()
     w.close()
-    qtbot.waitUntil(lambda: proc.poll() is not None, timeout=5000)  # the engine is gone with the window
+    qtbot.waitUntil(lambda: not engine.running, timeout=5000)  # the engine is gone with the window
     assert time.perf_counter() - t < 5
 
 

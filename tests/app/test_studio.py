@@ -32,15 +32,15 @@ def _run(window, qtbot, timeout=60000):
 
 def test_run_on_demo_pair_updates_every_iteration(window, qtbot):
     _run(window, qtbot)
-    assert window.updates == 6 and len(window.session.frames) == 6
+    assert window.views.updates == 6 and len(window.session.frames) == 6
     p = window.session.p2p_xy
     assert (p == np.arange(len(p))).mean() > 0.5  # identical vertex order: the truth is the identity
     # the target's colours are the source texture pulled through the map, in the same array
-    rgb = window._mesh["target"].point_data["rgb"]
-    from app.window import position_colours
+    rgb = window.views.poly("target").point_data["rgb"]
+    from app.colours import position_colours
 
     np.testing.assert_array_equal(rgb, position_colours(window.session.source.V)[window.session.p2p_yx])
-    assert max(window.update_seconds) < 0.5
+    assert max(window.views.update_seconds) < 0.5
     x, y = window.energy.data()  # the energy plot holds one point per iteration
     np.testing.assert_array_equal(x, [f.iteration for f in window.session.frames])
     np.testing.assert_allclose(y, [max(f.distortion, 1e-16) for f in window.session.frames])
@@ -49,26 +49,26 @@ def test_run_on_demo_pair_updates_every_iteration(window, qtbot):
 
     X, Y = window.session.source, window.session.target
     pts = ProtocolSamples.for_mesh(X).points
-    assert window.evaluation == summarise(geodesic_errors(Y, p, pts, pts))
+    assert window.session.evaluation.summary == summarise(geodesic_errors(Y, p, pts, pts))
     assert "geodesic error at 1024 samples" in window.status.text() and "done" in window.status.text()
 
 
 def test_polish_iterations_arrive_as_frames_after_the_iterations(window, qtbot):
-    window.p_polish.setValue(2)
+    window.run_panel.polish.setValue(2)
     _run(window, qtbot)
     frames = window.session.frames
     assert [f.iteration for f in frames] == list(range(1, 9)) and window.progress.maximum() == 8
     assert "polish 2/2" in window.status.text() and "done" in window.status.text()
     np.testing.assert_array_equal(window.session.p2p_yx, frames[-1].p2p_yx)
-    rgb = window._mesh["target"].point_data["rgb"]
-    from app.window import position_colours
+    rgb = window.views.poly("target").point_data["rgb"]
+    from app.colours import position_colours
 
     np.testing.assert_array_equal(rgb, position_colours(window.session.source.V)[frames[-1].p2p_yx])
 
 
 def test_restarts_arrive_as_frames_and_the_kept_run_is_shown(window, qtbot):
-    window.p_restarts.setValue(2)
-    window.p_polish.setValue(1)
+    window.run_panel.restarts.setValue(2)
+    window.run_panel.polish.setValue(1)
     _run(window, qtbot)
     frames = window.session.frames
     # 2 runs of 6 iterations, the kept run's maps, 1 polish iteration
@@ -95,7 +95,7 @@ def test_presets_set_what_the_panel_does_not_show(window):
 
     window.preset.setCurrentText("accurate")
     o = window.options_from_panel()
-    assert window.p_polish.value() == PRESETS["accurate"].polish > 0
+    assert window.run_panel.polish.value() == PRESETS["accurate"].polish > 0
     assert (o.sampling, o.dense_nn, o.nn_points) == (PRESETS["accurate"].sampling, "ivf", PRESETS["accurate"].nn_points)
     window.preset.setCurrentText("paper")
     o = window.options_from_panel()
@@ -108,9 +108,9 @@ def test_replay_slider_and_error_map(window, qtbot):
     window.slider.setValue(0)
     np.testing.assert_array_equal(window.session.p2p_yx, window.session.frames[0].p2p_yx)
     window.set_colour_mode("error")
-    err = window._err_mesh["target"].point_data["error"]
+    err = window.views.poly("target", "scalar").point_data["error"]
     np.testing.assert_allclose(err, window.session.error_per_target_vertex())
-    assert window._err_actor["target"].GetVisibility() and not window._actor["target"].GetVisibility()
+    assert window.views.actors["target"]["scalar"].GetVisibility() and not window.views.actors["target"]["texture"].GetVisibility()
     # the map is a geodesic error: at least the Euclidean one, close to the heat-method distance
     from icskm_core.geodesic import DistanceSolver
 
@@ -122,7 +122,7 @@ def test_replay_slider_and_error_map(window, qtbot):
     heat = DistanceSolver(X.V, X.F).between(p[some], some) / np.sqrt(X.area)
     assert np.median(np.abs(err[some] - heat)) < 0.01
     window.slider.setValue(5)
-    assert not np.array_equal(window._err_mesh["target"].point_data["error"], window.session.frames[0].error_map)
+    assert not np.array_equal(window.views.poly("target", "scalar").point_data["error"], window.session.frames[0].error)
 
 
 def test_pick_by_simulated_right_click(window, qtbot):
@@ -163,16 +163,16 @@ def test_landmark_edits_undo_redo_save_load(window, tmp_path):
 def test_repick_moves_the_selected_landmark(window):
     s = window.session
     window.table.selectRow(1)
-    window.landmark_buttons["Re-pick"].setChecked(True)
+    window.landmarks.buttons["Re-pick"].setChecked(True)
     n = s.landmarks.n_pairs
     window.pick_point("target", s.target.V[33])
     assert s.landmarks.n_pairs == n and s.landmarks.target[1] == 33
-    assert not window.landmark_buttons["Re-pick"].isChecked()
+    assert not window.landmarks.buttons["Re-pick"].isChecked()
     s.undo()
     assert s.landmarks.target[1] != 33
 
 
-def test_distortion_map_without_ground_truth(qtbot, tmp_path):
+def test_quality_map_without_ground_truth(qtbot, tmp_path):
     import sys
 
     sys.path.insert(0, str(demo_paths()[0].parent))
@@ -186,17 +186,25 @@ def test_distortion_map_without_ground_truth(qtbot, tmp_path):
     s = Session()
     s.load("source", demo_paths()[0])
     s.load("target", tmp_path / "other.off")
+    assert not s.ground_truth_known()  # other triangles: vertex order is not the correspondence
     s.options = replace(s.options, iters=4, k=30, k_start=10)
     w = StudioWindow(s)
     w.quiet_dialogs = True
     qtbot.addWidget(w)
     w.show()
-    w.set_colour_mode("error")
+    assert not w.set_colour_mode("error") and "no ground truth" in w.last_error  # said, not faked
+    assert not w.view_panel.modes["error"].isEnabled()
+    w.tabs.setCurrentWidget(w.view_panel)
+    qtbot.waitExposed(w.view_panel.modes["quality"])
+    qtbot.mouseClick(w.view_panel.modes["quality"], QtCore.Qt.MouseButton.LeftButton)  # a real click
+    assert s.colour_mode == "quality"
     with qtbot.waitSignal(w.run_finished, timeout=60000):
         w.start_run()
-    d = w._err_mesh["target"].point_data["error"]
+    d = w.views.poly("target", "scalar").point_data["error"]
     assert len(s.frames) == 4 and np.all(np.isfinite(d)) and d.max() > 0
-    np.testing.assert_allclose(d, s.frames[-1].distortion_map)
+    np.testing.assert_allclose(d, s.frames[-1].quality)
+    assert all(f.error is None for f in s.frames)
+    assert w.views.actors["target"]["scalar"].GetVisibility()
     w.close()
 
 
@@ -209,15 +217,6 @@ def test_pid_import_and_bad_landmarks(window, tmp_path):
     (tmp_path / "bad.txt").write_text("0 999999\n")
     assert not window.load_landmarks(tmp_path / "bad.txt")
     assert window.session.landmarks is before and "999999" in window.last_error
-
-
-def test_autosave_keeps_landmarks(qtbot, tmp_path):
-    auto = tmp_path / "autosave.json"
-    s = _session(autosave=auto)
-    s.pick("source", 5)
-    s.pick("target", 5)
-    doc = json.loads(auto.read_text())
-    assert [p["source"] for p in doc["pairs"]][-1] == 5
 
 
 def test_bad_file_keeps_session(window, tmp_path):
@@ -271,8 +270,7 @@ def test_the_views_get_the_room_and_each_fits_its_mesh(window, qtbot):
     s = w.session
     from icskm_core.mesh import Mesh
 
-    s.target = Mesh(np.asarray(s.source.V) * 40 + 300, s.source.F, name="big")  # another size and place
-    w._show("target")
+    s.set_mesh("target", Mesh(np.asarray(s.source.V) * 40 + 300, s.source.F, name="big"))  # another size and place
     assert _fitted(w.view_source, s.source.V) and _fitted(w.view_target, s.target.V)
     # a camera turned in the source view: the target turns with it, and stays framed
     ir = w.view_source.iren.interactor
@@ -296,7 +294,7 @@ def test_the_views_get_the_room_and_each_fits_its_mesh(window, qtbot):
     assert not w.panels.isVisible()
     qtbot.keyClick(w, QtCore.Qt.Key.Key_F9)
     assert w.panels.isVisible()
-    w.link_box.setChecked(False)  # unlinked: the views move alone
+    w.view_panel.link_box.setChecked(False)  # unlinked: the views move alone
     t_before = w.view_target.camera_position
     w.view_source.camera.Azimuth(30)
     w.view_source.iren.interactor.InvokeEvent("InteractionEvent")
@@ -323,7 +321,7 @@ def test_the_first_view_looks_at_a_figure_upright_and_from_the_front():
 
 def test_cancel_keeps_last_map_and_restart_20_times(window, qtbot):
     window.session.options = replace(window.session.options, iters=200)
-    window._sync_params_from(window.session.options)
+    window.run_panel.show_options(window.session.options)
     threads_before = threading.active_count()
     for _ in range(20):
         with qtbot.waitSignal(window.run_finished, timeout=60000):
@@ -400,19 +398,19 @@ def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path, monkeypatch):
     qtbot.addWidget(w)
     w.show()
     qtbot.waitExposed(w)
-    px = w._proxy["target"]
+    px = w.views.proxies["target"]
     assert 5_000 < px.n_triangles < len(F) // 2
     # a new map: the stand-in takes the colours of its nearest full vertices
     p = np.random.default_rng(0).permutation(len(V))
     s.set_result(p, p, 1, 1e-3)
-    full = w._mesh["target"].point_data["rgb"]
+    full = w.views.poly("target").point_data["rgb"]
     np.testing.assert_array_equal(px.texture.point_data["rgb"], full[px.ids])
     # a drag in the source view (simulated mouse events): both views draw the stand-ins meanwhile, then the full meshes
     during = []
     ir = w.view_source.iren.interactor
     ir.AddObserver("InteractionEvent", lambda *_: during.append(
-        (w._actor["target"].GetVisibility(), px.actors["texture"].GetVisibility(),
-         px.actors["error"].GetVisibility(), w._proxy["source"].actors["texture"].GetVisibility())))
+        (w.views.actors["target"]["texture"].GetVisibility(), px.actors["texture"].GetVisibility(),
+         px.actors["error"].GetVisibility(), w.views.proxies["source"].actors["texture"].GetVisibility())))
     ir.SetEventInformation(200, 200)
     ir.InvokeEvent("LeftButtonPressEvent")
     for x in range(200, 260, 10):
@@ -420,29 +418,29 @@ def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path, monkeypatch):
         ir.InvokeEvent("MouseMoveEvent")
     ir.InvokeEvent("LeftButtonReleaseEvent")
     assert during and all(d == (False, True, False, True) for d in during)
-    assert w._actor["target"].GetVisibility() and not px.actors["texture"].GetVisibility()
+    assert w.views.actors["target"]["texture"].GetVisibility() and not px.actors["texture"].GetVisibility()
     w.set_colour_mode("error")
     w.view_target.iren.interactor.InvokeEvent("StartInteractionEvent")
     assert px.actors["error"].GetVisibility() and not px.actors["texture"].GetVisibility()
-    np.testing.assert_allclose(px.error.point_data["error"], w._err_mesh["target"].point_data["error"][px.ids])
+    np.testing.assert_allclose(px.error.point_data["error"], w.views.poly("target", "scalar").point_data["error"][px.ids])
     w.view_target.iren.interactor.InvokeEvent("EndInteractionEvent")
-    assert w._err_actor["target"].GetVisibility() and not px.actors["error"].GetVisibility()
+    assert w.views.actors["target"]["scalar"].GetVisibility() and not px.actors["error"].GetVisibility()
     # a run: with full frames over the budget its updates draw the stand-in, the full mesh comes back at the end
-    import app.window as window_module
+    import app.views as window_module
 
     for budget, coarse in ((1e9, False), (0.0, True)):
         monkeypatch.setattr(window_module, "RUN_FRAME_BUDGET", budget)
-        w._run_lod(True)
-        assert (w.run_stand_in is not None) == coarse
-        assert px.actors["error"].GetVisibility() == coarse and w._err_actor["target"].GetVisibility() != coarse
+        w.views.run_lod(True)
+        assert (w.views.run_stand_in is not None) == coarse
+        assert px.actors["error"].GetVisibility() == coarse and w.views.actors["target"]["scalar"].GetVisibility() != coarse
         q = np.random.default_rng(1).permutation(len(V))
         s.set_result(q, q, 2, 1e-3)
-        np.testing.assert_allclose(px.error.point_data["error"], w._err_mesh["target"].point_data["error"][px.ids])
+        np.testing.assert_allclose(px.error.point_data["error"], w.views.poly("target", "scalar").point_data["error"][px.ids])
         w.set_colour_mode("texture")  # the mode can change mid-run: the stand-in follows
         assert px.actors["texture"].GetVisibility() == coarse and not px.actors["error"].GetVisibility()
         w.set_colour_mode("error")
-        w._run_lod(False)
-        assert w._err_actor["target"].GetVisibility() and not px.actors["error"].GetVisibility()
+        w.views.run_lod(False)
+        assert w.views.actors["target"]["scalar"].GetVisibility() and not px.actors["error"].GetVisibility()
     w.close()
 
 
@@ -452,13 +450,13 @@ def test_drag_a_landmark_along_the_surface(window, qtbot):
     view = window.view_source
     w, h = view.window_size
     view.iren._mouse_right_button_click(w // 2, h // 2)  # a landmark where the surface faces the camera (no partner yet)
-    drag = window._drag["source"]
+    drag = window.drags["source"]
     start = s.landmarks.source[0]
     x0, y0 = drag._display(s.source.V[start])[:2].round().astype(int)
     # somewhere else on the surface, a few pixels away
     x1, y1 = next((x0 + dx, y0 + dy) for dx, dy in ((0, 25), (0, -25), (25, 0), (-25, 0))
                   if drag.pick(x0 + dx, y0 + dy) is not None)
-    expected = window._snap("source", drag.pick(x1, y1))
+    expected = window.snap("source", drag.pick(x1, y1))
     assert expected != start
     camera = view.camera_position
     ir = view.iren.interactor
@@ -471,13 +469,13 @@ def test_drag_a_landmark_along_the_surface(window, qtbot):
     ir.InvokeEvent("LeftButtonReleaseEvent")
     assert s.landmarks.source[0] == expected and drag.row is None
     assert view.camera_position == camera  # the drag moved the landmark, not the camera
-    assert window._selected_row() == 0
+    assert window.landmarks.selected_row() == 0
     assert s.undo() and s.landmarks.source[0] == start  # one undo step for the whole drag
     window.table.clearSelection()
     ir.SetEventInformation(int(x0), int(y0))  # a press and release in place selects the landmark
     ir.InvokeEvent("LeftButtonPressEvent")
     ir.InvokeEvent("LeftButtonReleaseEvent")
-    assert window._selected_row() == 0 and s.landmarks.source[0] == start
+    assert window.landmarks.selected_row() == 0 and s.landmarks.source[0] == start
     # a press away from every landmark turns the camera as before
     far = (5, 5)
     ir.SetEventInformation(*far)
@@ -491,7 +489,7 @@ def test_drag_a_landmark_along_the_surface(window, qtbot):
     s.load("source", demo_paths()[1])
     hit = drag.pick(w // 2, h // 2)
     assert hit is not None and np.linalg.norm(s.source.V - hit, axis=1).min() < 0.05 * np.ptp(s.source.V)
-    assert [m for m, _ in drag._locators.values()] == [window._mesh["source"]]
+    assert [m for m, _ in drag._locators.values()] == [window.views.poly("source")]
 
 
 def test_a_source_with_vertex_colours_is_its_own_texture(window, qtbot, tmp_path):
@@ -502,9 +500,9 @@ def test_a_source_with_vertex_colours_is_its_own_texture(window, qtbot, tmp_path
     carries = write_variants(src.V, src.F, tmp_path)
     assert window.load("source", tmp_path / "coff_bytes.off")
     want = (255 * carries["coff_bytes.off"]["colors"]).round().astype(np.uint8)
-    np.testing.assert_array_equal(window._mesh["source"].point_data["rgb"], want)
+    np.testing.assert_array_equal(window.views.poly("source").point_data["rgb"], want)
     _run(window, qtbot)
-    np.testing.assert_array_equal(window._mesh["target"].point_data["rgb"], want[window.session.p2p_yx])
+    np.testing.assert_array_equal(window.views.poly("target").point_data["rgb"], want[window.session.p2p_yx])
 
 
 def test_landmarks_at_odds_with_the_others_are_marked_in_the_table(window, qtbot, tmp_path):

@@ -9,7 +9,7 @@ The algorithm on arrays (:func:`kernel_weights`, :func:`solve_C`,
   ``Phi_x[x] ~ Phi_y[p2p_xy[x]] @ C`` (the paper's ``A = B C``).
 - ``p2p_xy`` (n_x,) indices into Y; ``p2p_yx`` (n_y,) indices into X.
 
-The reduction (see ``ICSKM_NOTES.md``): the m^2 constraint rows are never
+The reduction (``docs/algorithm.md``, section 2): the m^2 constraint rows are never
 built; with normalised kernels ``kX`` on the sample and ``kY`` on its
 images, ``B^T B = Q^T diag(w) Q`` and ``B^T A = Q^T diag(u) P`` where
 ``w_s = sum_s' kY(s, s')^2`` and ``u_s = sum_s' kY(s, s') kX(s, s')``.
@@ -418,159 +418,53 @@ def iterate(
     mass_x: np.ndarray | None = None,
     anchors=None,
 ) -> Iterator[IterationState]:
-    """Run ICSKM, yielding one :class:`IterationState` per iteration.
+    """Run ICSKM, yielding one :class:`IterationState` per iteration (each yield is a cancellation
+    point: stop iterating to cancel).
 
-    Parameters
-    ----------
-    Phi_x : (n_x, K) ndarray
-    Phi_y : (n_y, K) ndarray
-        Eigenfunctions, ``K >= options.k``.
-    evals_x, evals_y : (K,) ndarray
-    p2p_init : (n_x,) int ndarray or None
-        Initial map X -> Y.
-    options : Options
-    C_init : (k0, k0) ndarray, optional
-        Start from a functional map instead (``p2p_init=None``): only the
-        first sample's images are computed from it, not a dense map.
-    landmarks : (p, 2) int ndarray, optional
-        Trusted pairs (source vertex, target vertex).
-    F_x : (m, 3) int ndarray, optional
-        Source faces; with ``V_y``, ``N_y`` (target positions and vertex
-        normals) needed by the orientation filter.
-    mass_x : (n_x,) ndarray, optional
-        Source vertex areas, needed by ``options.sampling == "area"``.
-    anchors : Anchors, optional
-        The landmarks' features (:func:`~icskm_core.anchors.landmark_anchors`):
-        every search of the sample's images and of the dense maps compares
-        them beside the spectral embedding, and the dense maps are pinned at
-        the landmarks.
-
-    Yields
-    ------
-    IterationState
-        Each yield is a cancellation point: stop iterating to cancel.
+    ``Phi_x`` (n_x, K), ``Phi_y`` (n_y, K): eigenfunctions, ``K >= options.k``; ``evals_x``, ``evals_y`` (K,).
+    Start from ``p2p_init`` (n_x,) X -> Y, or from ``C_init`` (k0, k0) with ``p2p_init=None`` (only the
+    first sample's images are computed from it, not a dense map).  ``landmarks`` (p, 2): trusted pairs
+    (source vertex, target vertex).  ``F_x`` (source faces) with ``V_y``, ``N_y`` (target positions and
+    vertex normals): needed by the orientation filter.  ``mass_x`` (n_x,): source vertex areas, needed by
+    ``options.sampling == "area"``.  ``anchors``: the landmarks' features
+    (:func:`~icskm_core.anchors.landmark_anchors`): every search of the sample's images and of the dense
+    maps compares them beside the spectral embedding, and the dense maps are pinned at the landmarks.
     """
     o = options
-    n_x, n_y = Phi_x.shape[0], Phi_y.shape[0]
-    kmax = min(o.k, Phi_x.shape[1], Phi_y.shape[1])
-    if kmax < o.k:
-        raise ValueError(f"options.k={o.k} but the spectra hold only {kmax} eigenfunctions")
-    if (p2p_init is None) == (C_init is None):
-        raise ValueError("give exactly one of p2p_init and C_init")
-    if p2p_init is not None:
-        p2p_init = np.asarray(p2p_init, np.int64)
-        if p2p_init.shape != (n_x,):
-            raise ValueError(f"p2p_init must be ({n_x},), got {p2p_init.shape}")
-    if o.bidirectional and p2p_init is None:
-        raise ValueError("bidirectional sampling needs p2p_init")
-    if o.orientation_filter and (F_x is None or V_y is None or N_y is None):
-        raise ValueError("the orientation filter needs F_x, V_y and N_y")
+    n_x = Phi_x.shape[0]
+    p2p_init = _check_iterate_inputs(Phi_x, Phi_y, p2p_init, C_init, o, F_x, V_y, N_y)
     lm = np.zeros((0, 2), np.int64) if landmarks is None else np.asarray(landmarks, np.int64).reshape(-1, 2)
     if anchors is not None and (anchors.weight, anchors.width, anchors.rule) != (o.landmark_weight, o.landmark_width,
                                                                                  o.landmark_rule):
         anchors = replace(anchors, weight=o.landmark_weight, width=o.landmark_width, rule=o.landmark_rule)
-    search_anchors = anchors if anchors is not None and o.landmark_weight > 0 else None
     problem = Problem(Phi_x, Phi_y, evals_x, evals_y, F_x, V_y, N_y, o.dense_nn, anchors)
-    rng = np.random.default_rng(o.seed)
-    m = min(o.samples, n_x)
+    samples = _Sampler(Phi_x, Phi_y, o, lm, F_x, mass_x, anchors if anchors is not None and o.landmark_weight > 0 else None)
     t_start = time.perf_counter()
 
-    # vertex -> one incident face, for the orientation filter
-    if o.orientation_filter:
-        face_of = np.zeros(n_x, np.int64)  # unreferenced vertices get face 0: harmless evidence
-        for c in (2, 1, 0):
-            face_of[F_x[:, c]] = np.arange(len(F_x))
-
-    p_draw = None
-    if o.sampling == "area":
-        if mass_x is None or np.shape(mass_x) != (n_x,):
-            raise ValueError(f"sampling='area' needs mass_x of shape ({n_x},)")
-        w = np.asarray(mass_x, float)
-        w = np.where(np.isfinite(w) & (w > 0), w, 0.0)  # unreferenced vertices have no area: never drawn
-        if w.sum() > 0:
-            p_draw = w / w.sum()
-            m = min(m, int(np.count_nonzero(w)))
-
-    def draw():
-        S = rng.choice(n_x, size=m, replace=False, p=p_draw)
-        if o.keep_landmarks and len(lm):
-            S = np.setdiff1d(S, lm[:, 0], assume_unique=False)
-            S = np.concatenate([lm[:, 0], S])
-        return S
-
-    nn_ids, Phi_y_nn = None, Phi_y
-    if o.nn_points is not None and o.nn_points < n_y:
-        nn_ids = np.sort(rng.choice(n_y, size=o.nn_points, replace=False))
-        Phi_y_nn = Phi_y[nn_ids]
-    S = draw()
+    S = samples.draw()
     if p2p_init is None:
         # a sparse stand-in for the dense initial map: images of the first sample only
-        need = S if not o.orientation_filter else np.unique(np.concatenate([S, F_x[face_of[S]].ravel()]))
+        need = samples.needed(S)
         p2p_init = np.zeros(n_x, np.int64)
-        p2p_init[need] = map_from_C(np.asarray(C_init), Phi_x, Phi_y, rows=need, anchors=search_anchors)
-    Y_S = p2p_init[S].copy()
-    T = X_T = None
-    if o.bidirectional:
-        # first iteration: preimages of target samples from the initial map
-        T = rng.choice(n_y, size=min(m // 2, n_y), replace=False)
-        inv = np.full(n_y, -1, np.int64)
-        inv[p2p_init] = np.arange(n_x)
-        have = inv[T] >= 0
-        T, X_T = T[have], inv[T[have]]
-    if o.keep_landmarks and len(lm):
-        Y_S[: len(lm)] = lm[:, 1]
-    tri_img = None
-    if o.orientation_filter:
-        tri_img = _tri_images_from_map(S, face_of, F_x, p2p_init)
+        p2p_init[need] = map_from_C(np.asarray(C_init), Phi_x, Phi_y, rows=need, anchors=samples.anchors)
+    Y_S, T, X_T, tri_img = samples.first_images(S, p2p_init)
 
     for it in range(o.iters):
         t0 = time.perf_counter()
         k = o.k_at(it)
-        keep = np.ones(len(S), bool)
-        if tri_img is not None:
-            keep = orientation_ok(V_y, N_y, tri_img)
-            if o.keep_landmarks and len(lm):
-                keep[: len(lm)] = True
-            if keep.sum() < max(3, k // 4):  # nearly everything flipped: the filter is no evidence
-                keep[:] = True
+        keep = samples.kept(tri_img, len(S), k, V_y, N_y)
         src_idx, tgt_idx = S[keep], Y_S[keep]
         if T is not None:
             src_idx = np.concatenate([src_idx, X_T])
             tgt_idx = np.concatenate([tgt_idx, T])
-        P = Phi_x[src_idx, :k]  # (m', k)
-        Q = Phi_y[tgt_idx, :k]  # (m', k)
         t1 = time.perf_counter()
-        g_x, g_y = o.kernel.filter(evals_x[:k]), o.kernel.filter(evals_y[:k])
-        w, u, dist = kernel_weights(P, Q, g_x, g_y)
-        if o.method == "icp":
-            w = np.ones_like(w)
-            u = np.ones_like(u)
-        G = Q.T @ (Q * w[:, None])  # (k, k) = B^T B
-        H = Q.T @ (P * u[:, None])  # (k, k) = B^T A
-        W2 = penalty(evals_x[:k], evals_y[:k], np.diag(G).copy())
-        C = solve_C(G, H, W2, o.beta)
+        C, dist = fit_C(Phi_x[src_idx, :k], Phi_y[tgt_idx, :k], evals_x[:k], evals_y[:k], o)
         t2 = time.perf_counter()
-        last = it == o.iters - 1
-        if not last:
-            S = draw()
-            need = S if not o.orientation_filter else np.unique(np.concatenate([S, F_x[face_of[S]].ravel()]))
-            img = map_from_C(C, Phi_x, Phi_y_nn, rows=need, anchors=search_anchors,
-                             rows_y=nn_ids if nn_ids is not None else np.arange(n_y))
-            if nn_ids is not None:
-                img = nn_ids[img]
-            lookup = np.empty(n_x, np.int64)
-            lookup[need] = img
-            Y_S = lookup[S]
-            if o.keep_landmarks and len(lm):
-                Y_S[: len(lm)] = lm[:, 1]
-            if o.orientation_filter:
-                tri_img = lookup[F_x[face_of[S]]]
+        if it < o.iters - 1:
+            S = samples.draw()
+            Y_S, tri_img = samples.images(C, S)
             if o.bidirectional:
-                T = rng.choice(n_y, size=min(m // 2, n_y), replace=False)
-                q_T, p_X = Phi_y[T, :k] @ C, Phi_x[:, :k]
-                if search_anchors is not None:
-                    p_X, q_T = search_anchors.augment(p_X, q_T, k, rows_y=T)
-                X_T = nearest(q_T, p_X)
+                T, X_T = samples.target_half(C, k)
         t3 = time.perf_counter()
         C.setflags(write=False)
         yield IterationState(
@@ -586,8 +480,133 @@ def iterate(
         )
 
 
-def _tri_images_from_map(S, face_of, F_x, p2p):
-    return p2p[F_x[face_of[S]]]
+def _check_iterate_inputs(Phi_x, Phi_y, p2p_init, C_init, o, F_x, V_y, N_y):
+    """:func:`iterate`'s arguments checked; the initial map as int64 (or None)."""
+    n_x = Phi_x.shape[0]
+    kmax = min(o.k, Phi_x.shape[1], Phi_y.shape[1])
+    if kmax < o.k:
+        raise ValueError(f"options.k={o.k} but the spectra hold only {kmax} eigenfunctions")
+    if (p2p_init is None) == (C_init is None):
+        raise ValueError("give exactly one of p2p_init and C_init")
+    if p2p_init is not None:
+        p2p_init = np.asarray(p2p_init, np.int64)
+        if p2p_init.shape != (n_x,):
+            raise ValueError(f"p2p_init must be ({n_x},), got {p2p_init.shape}")
+    if o.bidirectional and p2p_init is None:
+        raise ValueError("bidirectional sampling needs p2p_init")
+    if o.orientation_filter and (F_x is None or V_y is None or N_y is None):
+        raise ValueError("the orientation filter needs F_x, V_y and N_y")
+    return p2p_init
+
+
+def fit_C(P: np.ndarray, Q: np.ndarray, evals_x: np.ndarray, evals_y: np.ndarray, o: Options) -> tuple[np.ndarray, float]:
+    """One solve of Algorithm 1: the ``C`` (k, k) that best carries the kernels of the sample's images
+    (rows ``Q`` of Phi_y) to those of the sample (rows ``P`` of Phi_x), and the kernel distortion."""
+    g_x, g_y = o.kernel.filter(evals_x), o.kernel.filter(evals_y)
+    w, u, dist = kernel_weights(P, Q, g_x, g_y)
+    if o.method == "icp":
+        w = np.ones_like(w)
+        u = np.ones_like(u)
+    G = Q.T @ (Q * w[:, None])  # (k, k) = B^T B
+    H = Q.T @ (P * u[:, None])  # (k, k) = B^T A
+    W2 = penalty(evals_x, evals_y, np.diag(G).copy())
+    return solve_C(G, H, W2, o.beta), dist
+
+
+class _Sampler:
+    """The samples of :func:`iterate` and their images: drawn anew each iteration (uniformly or by
+    area, the landmarks always first), searched among ``nn_points`` target vertices, their triangles'
+    images for the orientation filter, and the target half of a bidirectional sample.  One random
+    generator, drawn from in a fixed order, so that a seed gives the same run."""
+
+    def __init__(self, Phi_x, Phi_y, o: Options, lm: np.ndarray, F_x, mass_x, anchors):
+        self.Phi_x, self.Phi_y, self.o, self.lm, self.F_x, self.anchors = Phi_x, Phi_y, o, lm, F_x, anchors
+        self.n_x, self.n_y = Phi_x.shape[0], Phi_y.shape[0]
+        self.rng = np.random.default_rng(o.seed)
+        self.m = min(o.samples, self.n_x)
+        self.face_of = None
+        if o.orientation_filter:  # vertex -> one incident face; unreferenced vertices get face 0: harmless
+            self.face_of = np.zeros(self.n_x, np.int64)
+            for c in (2, 1, 0):
+                self.face_of[F_x[:, c]] = np.arange(len(F_x))
+        self.p_draw = None
+        if o.sampling == "area":
+            if mass_x is None or np.shape(mass_x) != (self.n_x,):
+                raise ValueError(f"sampling='area' needs mass_x of shape ({self.n_x},)")
+            w = np.asarray(mass_x, float)
+            w = np.where(np.isfinite(w) & (w > 0), w, 0.0)  # unreferenced vertices have no area: never drawn
+            if w.sum() > 0:
+                self.p_draw = w / w.sum()
+                self.m = min(self.m, int(np.count_nonzero(w)))
+        self.nn_ids, self.Phi_y_nn = None, Phi_y
+        if o.nn_points is not None and o.nn_points < self.n_y:
+            self.nn_ids = np.sort(self.rng.choice(self.n_y, size=o.nn_points, replace=False))
+            self.Phi_y_nn = Phi_y[self.nn_ids]
+
+    @property
+    def pinned(self) -> bool:
+        return self.o.keep_landmarks and len(self.lm) > 0
+
+    def draw(self) -> np.ndarray:
+        S = self.rng.choice(self.n_x, size=self.m, replace=False, p=self.p_draw)
+        if self.pinned:
+            S = np.setdiff1d(S, self.lm[:, 0], assume_unique=False)
+            S = np.concatenate([self.lm[:, 0], S])
+        return S
+
+    def needed(self, S: np.ndarray) -> np.ndarray:
+        """The source vertices whose images an iteration needs: the sample, and its triangles' corners."""
+        if not self.o.orientation_filter:
+            return S
+        return np.unique(np.concatenate([S, self.F_x[self.face_of[S]].ravel()]))
+
+    def first_images(self, S, p2p_init):
+        """``(Y_S, T, X_T, tri_img)`` of the first iteration, from the initial map."""
+        Y_S = p2p_init[S].copy()
+        T = X_T = None
+        if self.o.bidirectional:  # preimages of target samples from the initial map
+            T = self.rng.choice(self.n_y, size=min(self.m // 2, self.n_y), replace=False)
+            inv = np.full(self.n_y, -1, np.int64)
+            inv[p2p_init] = np.arange(self.n_x)
+            have = inv[T] >= 0
+            T, X_T = T[have], inv[T[have]]
+        if self.pinned:
+            Y_S[: len(self.lm)] = self.lm[:, 1]
+        tri_img = p2p_init[self.F_x[self.face_of[S]]] if self.o.orientation_filter else None
+        return Y_S, T, X_T, tri_img
+
+    def kept(self, tri_img, n: int, k: int, V_y, N_y) -> np.ndarray:
+        """The sample pairs the orientation filter keeps (all without it)."""
+        keep = np.ones(n, bool)
+        if tri_img is not None:
+            keep = orientation_ok(V_y, N_y, tri_img)
+            if self.pinned:
+                keep[: len(self.lm)] = True
+            if keep.sum() < max(3, k // 4):  # nearly everything flipped: the filter is no evidence
+                keep[:] = True
+        return keep
+
+    def images(self, C: np.ndarray, S: np.ndarray):
+        """``(Y_S, tri_img)``: the sample's images under ``C`` (and its triangles', for the filter)."""
+        need = self.needed(S)
+        img = map_from_C(C, self.Phi_x, self.Phi_y_nn, rows=need, anchors=self.anchors,
+                         rows_y=self.nn_ids if self.nn_ids is not None else np.arange(self.n_y))
+        if self.nn_ids is not None:
+            img = self.nn_ids[img]
+        lookup = np.empty(self.n_x, np.int64)
+        lookup[need] = img
+        Y_S = lookup[S]
+        if self.pinned:
+            Y_S[: len(self.lm)] = self.lm[:, 1]
+        return Y_S, (lookup[self.F_x[self.face_of[S]]] if self.o.orientation_filter else None)
+
+    def target_half(self, C: np.ndarray, k: int):
+        """``(T, X_T)``: target samples and their nearest source points under ``C`` (bidirectional)."""
+        T = self.rng.choice(self.n_y, size=min(self.m // 2, self.n_y), replace=False)
+        q_T, p_X = self.Phi_y[T, :k] @ C, self.Phi_x[:, :k]
+        if self.anchors is not None:
+            p_X, q_T = self.anchors.augment(p_X, q_T, k, rows_y=T)
+        return T, nearest(q_T, p_X)
 
 
 @dataclass(frozen=True)

@@ -174,74 +174,29 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
        sign pattern expresses: their 2 x 2 blocks are tried at multiples of
        45 degrees.
 
-    Orientation (:class:`OrientationProbe`) is what separates a map from its
-    mirror image on intrinsically symmetric shapes; the kernel distortion
-    ranks the orientation-preserving candidates, or, given ``isometry`` (an
-    :class:`~icskm_core.confidence.IsometryProbe`), the share of geodesic
-    distances each candidate's map keeps: a human turned front to back or
-    end for end can fit the kernels of a short probe as well as the true
-    map, but it tears distances.
+    Orientation (:class:`OrientationProbe`) separates a map from its mirror image on intrinsically
+    symmetric shapes; the kernel distortion ranks the orientation-preserving candidates, or, given
+    ``isometry`` (an :class:`~icskm_core.confidence.IsometryProbe`), the share of geodesic distances
+    each candidate's map keeps (a human turned front to back can fit a short probe's kernels as well
+    as the true map, but it tears distances).
 
-    Returns
-    -------
-    start : Start
-        The chosen candidate's functional map (no dense map is built: the
-        iterations need the images of their first sample only), or a dense
-        map when the mirror image was turned around.
-    info : dict
-        Per-candidate scores and the chosen signs.
+    Returns ``(start, info)``: the chosen candidate's functional map (no dense map is built: the
+    iterations need the images of their first sample only), or a dense map when the mirror image was
+    turned around; per-candidate scores and the chosen signs.
     """
-    from .icskm import Options, iterate, map_from_C
+    from .icskm import map_from_C
 
-    rng = np.random.default_rng(seed)
     probe = probe or OrientationProbe(mesh_x, seed=seed)  # a caller's probe built alike (the pipeline's) is reused
-    quick_probe = OrientationProbe(mesh_x, n_centres=100, per_centre=16, seed=seed)  # for the screening
     k0 = min(k0, spec_x.k - 1, spec_y.k - 1)
-    kp = min(k_probe, spec_x.k, spec_y.k)
-    full_opts = Options(k=kp, iters=probe_iters, samples=1000, k_start=min(k0 + 1, kp), beta=0.1, method="icp", seed=seed)
-    screen_opts = Options(k=min(20, kp), iters=6, samples=500, k_start=min(k0 + 1, kp, 20), beta=0.1, method="icp", seed=seed)
-    n_y = mesh_y.n_vertices
-    T_screen = np.sort(rng.choice(n_y, size=min(screen_points, n_y), replace=False))
-    T_probe = np.sort(rng.choice(n_y, size=min(probe_points, n_y), replace=False))
-
-    def try_C(C0, label, screen=False):
-        # both stages search a random subset of the target: a probe needs the map's shape, not its last vertex
-        T = T_screen if screen else T_probe
-        Phi_y = spec_y.evecs[T]
-        last = None
-        opts = (screen_opts if screen else full_opts).starting_at(len(C0))  # a grown pattern keeps its last signs
-        for last in iterate(spec_x.evecs, Phi_y, spec_x.evals, spec_y.evals, None, opts, C_init=C0):
-            pass
-        pr = quick_probe if screen else probe
-        image = T[map_from_C(last.C, spec_x.evecs, Phi_y, rows=pr.rows)]
-        return {"signs": np.diag(C0).copy(), "label": label, "orientation": pr.score(mesh_y, image),
-                "distortion": last.distortion, "C": last.C, "C0": C0}
-
-    def rank(cands):
-        return sorted(cands, key=lambda r: (r["orientation"] < confident, r["distortion"]))
-
-    screened = [try_C(np.diag(np.r_[1.0, d]), "signs", screen=True) for d in itertools.product((1.0, -1.0), repeat=k0)]
-    ranked = rank(screened)
-    finalists = ranked[:n_finalists]
-    k1 = min(k0 + extend, spec_x.k - 1, spec_y.k - 1, kp - 1)
-    if k1 > k0:
-        # Some shapes (TOSCA's gorillas) have no left-right antisymmetric function among the first k0,
-        # so orientation cannot rank their patterns yet: the best fits grow by k1 - k0 more signs, screened alike.
-        grown = [try_C(np.diag(np.r_[r["signs"], d]), "signs", screen=True)
-                 for r in sorted(screened, key=lambda r: r["distortion"])[:n_finalists]
-                 for d in itertools.product((1.0, -1.0), repeat=k1 - k0)]
-        screened = screened + grown
-        finalists = rank(screened)[:n_finalists]
-        # a short screen is too coarse to tell their orientation: the grown patterns that fit best
-        # get the full probe too, whatever their screened orientation
-        seen = {r["signs"].tobytes() for r in finalists}
-        finalists += [r for r in sorted(grown, key=lambda r: r["distortion"]) if r["signs"].tobytes() not in seen][:n_finalists]
-    results = [try_C(r["C0"], "signs") for r in finalists]
+    pr = _Prober(mesh_x, mesh_y, spec_x, spec_y, probe, k0=k0, k_probe=k_probe, probe_iters=probe_iters, seed=seed,
+                 screen_points=screen_points, probe_points=probe_points, confident=confident)
+    screened, finalists = pr.screen(n_finalists, extend)
+    results = [pr.try_C(r["C0"], "signs") for r in finalists]
 
     def kept(r):  # the share of distances the candidate's map keeps (its images among the probe's target subset)
         if "isometry" not in r:
-            r["isometry"] = isometry.kept_at(T_probe[map_from_C(r["C"], spec_x.evecs, spec_y.evecs[T_probe],
-                                                                rows=isometry.rows)])
+            r["isometry"] = isometry.kept_at(pr.T_probe[map_from_C(r["C"], spec_x.evecs, spec_y.evecs[pr.T_probe],
+                                                                   rows=isometry.rows)])
         return r["isometry"]
 
     def select(cands):
@@ -252,35 +207,18 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
 
     best = select(results)
     if best["orientation"] < confident:
-        pairs = near_degenerate_pairs(spec_x.evals[: k0 + 1], spec_y.evals[: k0 + 1])
         n0 = len(results)
-        for r in sorted(results, key=lambda r: r["distortion"])[:2]:
-            for i in pairs:
-                for B in _block_options():
-                    C0 = r["C0"].copy()
-                    C0[i : i + 2, i : i + 2] = B
-                    results.append(try_C(C0, f"block {i},{i + 1}"))
+        pairs = pr.rotations(results)
         log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
                  best["orientation"], len(results) - n0, pairs)
         best = select(results)
-    start = Start(C=np.array(best["C"]), alternatives=_alternatives(results, best, mesh_y, spec_x, spec_y, T_probe,
+    start = Start(C=np.array(best["C"]), alternatives=_alternatives(results, best, mesh_y, spec_x, spec_y, pr.T_probe,
                                                                     probe.rows, distortion_slack, confident))
-    flipped = False
-    lowest = min(results, key=lambda r: r["distortion"])
-    if lowest is not best and lowest["orientation"] <= -confident and lowest["distortion"] < best["distortion"] / distortion_slack:
-        # The best kernel fit reverses orientation: it is the mirror image of the map wanted.
-        # The target's own intrinsic symmetry turns it around (same distortion, orientation kept).
-        from .symmetry import symmetry_map
-
-        sym = symmetry_map(mesh_y, spectrum=spec_y if spec_y.k >= 100 else None, seed=seed)
-        if sym.orientation <= -confident:
-            p2p_mirror = sym.p2p[map_from_C(lowest["C"], spec_x.evecs, spec_y.evecs, method="ivf")]
-            score = probe.score(mesh_y, p2p_mirror[probe.rows])
-            if score >= confident:
-                start, best, flipped = Start(p2p=p2p_mirror), lowest, True
-                log.info("automatic init: the best fit was a mirror image (orientation %.2f); turned by the target's "
-                         "symmetry (orientation now %.2f)", lowest["orientation"], score)
-    info = {"screened": len(screened), "mirrored_by_target_symmetry": flipped, "alternatives": len(start.alternatives),
+    turned = _mirror_turn(results, best, mesh_y, spec_x, spec_y, probe, seed, confident, distortion_slack)
+    if turned is not None:
+        start, best = turned
+    info = {"screened": len(screened), "mirrored_by_target_symmetry": turned is not None,
+            "alternatives": len(start.alternatives),
             "candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"],
                             "distortion": r["distortion"], **({"isometry": r["isometry"]} if "isometry" in r else {})}
                            for r in results],
@@ -288,3 +226,99 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
     log.info("automatic init: %d patterns screened, %d probed; chosen %s, orientation %.2f distortion %.3g",
              len(screened), len(results), best["label"], best["orientation"], best["distortion"])
     return start, info
+
+
+class _Prober:
+    """Short ICP probes of candidate functional maps against random subsets of the target
+    (:func:`automatic_start`'s steps 1-4)."""
+
+    def __init__(self, mesh_x, mesh_y, spec_x, spec_y, probe, *, k0, k_probe, probe_iters, seed, screen_points,
+                 probe_points, confident):
+        from .icskm import Options
+
+        self.mesh_y, self.spec_x, self.spec_y, self.probe, self.k0 = mesh_y, spec_x, spec_y, probe, k0
+        self.confident = confident
+        rng = np.random.default_rng(seed)
+        self.quick_probe = OrientationProbe(mesh_x, n_centres=100, per_centre=16, seed=seed)  # for the screening
+        self.kp = kp = min(k_probe, spec_x.k, spec_y.k)
+        self.full_opts = Options(k=kp, iters=probe_iters, samples=1000, k_start=min(k0 + 1, kp), beta=0.1, method="icp",
+                                 seed=seed)
+        self.screen_opts = Options(k=min(20, kp), iters=6, samples=500, k_start=min(k0 + 1, kp, 20), beta=0.1,
+                                   method="icp", seed=seed)
+        n_y = mesh_y.n_vertices
+        self.T_screen = np.sort(rng.choice(n_y, size=min(screen_points, n_y), replace=False))
+        self.T_probe = np.sort(rng.choice(n_y, size=min(probe_points, n_y), replace=False))
+
+    def try_C(self, C0, label, screen=False) -> dict:
+        from .icskm import iterate, map_from_C
+
+        # both stages search a random subset of the target: a probe needs the map's shape, not its last vertex
+        T = self.T_screen if screen else self.T_probe
+        Phi_y = self.spec_y.evecs[T]
+        last = None
+        opts = (self.screen_opts if screen else self.full_opts).starting_at(len(C0))  # a grown pattern keeps its signs
+        for last in iterate(self.spec_x.evecs, Phi_y, self.spec_x.evals, self.spec_y.evals, None, opts, C_init=C0):
+            pass
+        pr = self.quick_probe if screen else self.probe
+        image = T[map_from_C(last.C, self.spec_x.evecs, Phi_y, rows=pr.rows)]
+        return {"signs": np.diag(C0).copy(), "label": label, "orientation": pr.score(self.mesh_y, image),
+                "distortion": last.distortion, "C": last.C, "C0": C0}
+
+    def _rank(self, cands):
+        return sorted(cands, key=lambda r: (r["orientation"] < self.confident, r["distortion"]))
+
+    def screen(self, n_finalists: int, extend: int):
+        """Steps 1-2: every sign pattern of the first k0 functions screened, the best fits grown by ``extend``
+        more signs; returns (every screened candidate, the finalists for the full probe)."""
+        k0, spec_x, spec_y = self.k0, self.spec_x, self.spec_y
+        screened = [self.try_C(np.diag(np.r_[1.0, d]), "signs", screen=True)
+                    for d in itertools.product((1.0, -1.0), repeat=k0)]
+        finalists = self._rank(screened)[:n_finalists]
+        k1 = min(k0 + extend, spec_x.k - 1, spec_y.k - 1, self.kp - 1)
+        if k1 > k0:
+            # Some shapes (TOSCA's gorillas) have no left-right antisymmetric function among the first k0, so
+            # orientation cannot rank their patterns yet: the best fits grow by k1 - k0 more signs, screened alike.
+            grown = [self.try_C(np.diag(np.r_[r["signs"], d]), "signs", screen=True)
+                     for r in sorted(screened, key=lambda r: r["distortion"])[:n_finalists]
+                     for d in itertools.product((1.0, -1.0), repeat=k1 - k0)]
+            screened = screened + grown
+            finalists = self._rank(screened)[:n_finalists]
+            # a short screen is too coarse to tell their orientation: the grown patterns that fit best
+            # get the full probe too, whatever their screened orientation
+            seen = {r["signs"].tobytes() for r in finalists}
+            finalists += [r for r in sorted(grown, key=lambda r: r["distortion"])
+                          if r["signs"].tobytes() not in seen][:n_finalists]
+        return screened, finalists
+
+    def rotations(self, results: list) -> list:
+        """Step 4: the 2 x 2 blocks of near-degenerate eigenvalue pairs at multiples of 45 degrees, from the
+        two best fits; appended to ``results``; returns the pairs tried."""
+        pairs = near_degenerate_pairs(self.spec_x.evals[: self.k0 + 1], self.spec_y.evals[: self.k0 + 1])
+        for r in sorted(results, key=lambda r: r["distortion"])[:2]:
+            for i in pairs:
+                for B in _block_options():
+                    C0 = r["C0"].copy()
+                    C0[i : i + 2, i : i + 2] = B
+                    results.append(self.try_C(C0, f"block {i},{i + 1}"))
+        return pairs
+
+
+def _mirror_turn(results, best, mesh_y, spec_x, spec_y, probe, seed, confident, slack):
+    """When the best kernel fit reverses orientation it is the mirror image of the map wanted: the target's
+    own intrinsic symmetry turns it around (same distortion, orientation kept).  ``(Start, candidate)`` or None."""
+    from .icskm import map_from_C
+    from .symmetry import symmetry_map
+
+    lowest = min(results, key=lambda r: r["distortion"])
+    if lowest is best or lowest["orientation"] > -confident or lowest["distortion"] >= best["distortion"] / slack:
+        return None
+    sym = symmetry_map(mesh_y, spectrum=spec_y if spec_y.k >= 100 else None, seed=seed)
+    if sym.orientation > -confident:
+        return None
+    p2p_mirror = sym.p2p[map_from_C(lowest["C"], spec_x.evecs, spec_y.evecs, method="ivf")]
+    score = probe.score(mesh_y, p2p_mirror[probe.rows])
+    if score < confident:
+        return None
+    log.info("automatic init: the best fit was a mirror image (orientation %.2f); turned by the target's "
+             "symmetry (orientation now %.2f)", lowest["orientation"], score)
+    return Start(p2p=p2p_mirror), lowest

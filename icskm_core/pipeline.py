@@ -145,150 +145,198 @@ def match_iter(
             check_landmarks(lm if lm is not None else [], mesh_x.n_vertices, mesh_y.n_vertices, minimum=3)
     else:
         init = check_map(init, mesh_x.n_vertices, mesh_y.n_vertices)
+    m = _Matcher(mesh_x, mesh_y, options, lm, init, confidence, inverse)
+    yield from m.spectra(spectra, cache, parallel)
+    yield from m.landmark_anchors()
+    start = yield from m.initial_start()
+    best = yield from m.runs(start)
+    maps, conf, agreement, last = yield from m.kept(best)
+    maps, conf, last = yield from m.polish(maps, conf, last)
+    yield from m.final_confidence(maps, conf, agreement, last)
 
-    if spectra is None:
-        sx, sy = compute_spectra([mesh_x, mesh_y], options.k, cache=cache, parallel=parallel)
-        for side, mesh, spec in (("source", mesh_x, sx), ("target", mesh_y, sy)):
-            # each phase reports its own time: solved side by side, the two overlap in wall time
-            yield Phase("spectrum", f"{side} ({mesh.n_vertices} vertices{', cached' if spec.from_cache else ''})",
-                        sum(spec.timings.values()), spec)
-    else:
-        sx, sy = spectra
-    k = min(options.k, sx.k, sy.k)
-    if k < options.k:
-        log.warning("using k=%d (the meshes are too small for k=%d)", k, options.k)
-        options = options.with_k(k)
 
-    anchors: Anchors | None = None
-    if lm is not None:
-        # landmarks are constraints in every stage: features in every search, pinned in every map
-        t = time.perf_counter()
-        anchors = landmark_anchors(mesh_x, mesh_y, lm, weight=options.landmark_weight, width=options.landmark_width,
-                                   rule=options.landmark_rule)
-        check = inconsistent_landmarks(anchors)
-        for msg in check.messages():
-            log.info("%s", msg)  # in the result and the phase; the front ends show them
-        yield Phase("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent", time.perf_counter() - t,
-                    {"anchors": anchors, "check": check})
+class _Matcher:
+    """The stages of :func:`match_iter`, each a generator of its events, sharing the pair's state."""
 
-    isometry = _Lazy(lambda: IsometryProbe(mesh_x, mesh_y, seed=options.seed))
-    n_runs, budget = options.restarts, max(options.restarts, options.max_runs)
-    if not isinstance(init, str):
-        budget = n_runs  # a given map starts every run: more runs would start from it again
-    scored = budget > 1
-    # one orientation probe for the init, the runs and the confidence (the init's own is built alike)
-    probe = OrientationProbe(mesh_x, seed=options.seed) if scored or confidence or (isinstance(init, str) and init == "auto") else None
+    def __init__(self, mesh_x, mesh_y, options: Options, lm, init, confidence: bool, inverse: bool):
+        self.mesh_x, self.mesh_y, self.options, self.lm, self.init = mesh_x, mesh_y, options, lm, init
+        self.confidence, self.inverse = confidence, inverse
+        self.anchors: Anchors | None = None
+        self.runs_done = 0
+        self.confident_runs = []  # (run, maps, confidence) of every confident run: do they agree?
 
-    def init_isometry():
-        return isometry() if options.init_rank == "isometry" else None
+    # ---------------------------------------------------------------- preparation
+    def spectra(self, spectra, cache, parallel):
+        o, mesh_x, mesh_y = self.options, self.mesh_x, self.mesh_y
+        if spectra is None:
+            sx, sy = compute_spectra([mesh_x, mesh_y], o.k, cache=cache, parallel=parallel)
+            for side, mesh, spec in (("source", mesh_x, sx), ("target", mesh_y, sy)):
+                # each phase reports its own time: solved side by side, the two overlap in wall time
+                yield Phase("spectrum", f"{side} ({mesh.n_vertices} vertices{', cached' if spec.from_cache else ''})",
+                            sum(spec.timings.values()), spec)
+        else:
+            sx, sy = spectra
+        self.sx, self.sy = sx, sy
+        k = min(o.k, sx.k, sy.k)
+        if k < o.k:
+            log.warning("using k=%d (the meshes are too small for k=%d)", k, o.k)
+            self.options = o.with_k(k)
 
-    t = time.perf_counter()
-    info: dict = {}
-    if isinstance(init, np.ndarray):
-        start, info["kind"] = _init.Start(p2p=init if anchors is None else anchors.pin_xy(init)), "map"
-    elif init == "landmarks":
-        C0 = _init.landmark_fmap(mesh_x, mesh_y, sx, sy, lm, distances=(anchors.D_x, anchors.D_y))
-        start, info["kind"] = _init.Start(C=C0), "landmarks"
-    else:
-        start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=options.seed, isometry=init_isometry(),
-                                            probe=probe)
-        info.update(auto, kind="auto")
-    yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
-
-    # restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
-    # with the next seeds (its probes are random too); after a landmark start, fresh automatic inits too
-    # (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6);
-    # a warm start (a given map) starts each run the same way.  Past options.restarts, more runs are
-    # made only while the best run's confidence is low, up to options.max_runs (adaptive effort).
-    best = None  # (key, run, last state, maps, confidence)
-    runs_done = 0
-    confident_runs = []  # (run, maps, confidence) of every confident run: do they agree?
-
-    def residual(run_maps: "_RunMaps") -> float:
-        return pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, *run_maps.both())
-
-    for run, run_start in enumerate(start.runs(budget)):
-        if run >= n_runs:
-            runner_up = run <= len(start.alternatives)  # the init found distinct starts that fit as well: try them
-            if not best[4].low and not runner_up:
-                break
-            log.info("run %d of at most %d: %s", run + 1, budget,
-                     f"the best so far is unsure ({best[4].value:.2f})" if best[4].low else "the init's runner-up start")
-        run_options = replace(options, seed=options.seed + run)
-        if run > len(start.alternatives) and isinstance(init, str) and init in ("auto", "landmarks"):
+    def landmark_anchors(self):
+        """Landmarks are constraints in every stage: features in every search, pinned in every map."""
+        o, lm = self.options, self.lm
+        if lm is not None:
             t = time.perf_counter()
-            run_start, auto = _init.automatic_start(mesh_x, mesh_y, sx, sy, seed=run_options.seed,
-                                                    isometry=init_isometry(),
-                                                    probe=probe if run_options.seed == options.seed else None)
-            run_start = replace(run_start, alternatives=())
-            yield Phase("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
-                        {"start": run_start, "info": auto})
-        if run_start.C is not None:
-            run_options = run_options.starting_at(len(run_start.C))  # none of the signs the init fixed is dropped
-        if run_start.p2p is None and options.bidirectional:
-            run_start = _init.Start(p2p=run_start.dense(sx, sy))  # its first target samples pair through a dense map
-        if n_runs > 1 or run > 0:
-            alt = ", the automatic init's runner-up" if 1 <= run <= len(start.alternatives) else ""
-            more = "" if run < n_runs else ", the best so far unsure"
-            yield Phase("restart", f"{run + 1}/{n_runs if run < n_runs else budget} (seed {run_options.seed}{alt}{more})",
-                        0.0, run)
-        last = None
-        for last in iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, run_start.p2p, run_options, C_init=run_start.C,
-                            landmarks=lm, F_x=mesh_x.F, V_y=mesh_y.V, N_y=mesh_y.vertex_normals, mass_x=sx.mass,
-                            anchors=anchors):
-            yield last
-        runs_done += 1
-        if scored:
-            t = time.perf_counter()
-            maps = _RunMaps(last)  # the map back is computed only where it is needed
-            # the residual ranks confident runs: computed when there is another run to rank against
-            score = residual(maps) if n_runs > 1 else None
-            orientation = probe.score(mesh_y, maps.xy[probe.rows])
-            conf = map_confidence(mesh_x, mesh_y, maps.xy, isometry=isometry(), orientation=probe)
-            detail = "" if score is None else f"pullback residual {score:.4g}, "
-            yield Phase("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}",
-                        time.perf_counter() - t, {"run": run, "score": score, "orientation": orientation, "confidence": conf})
-            # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
-            # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
-            # development pairs), among unsure ones the most confident
-            key = _RunKey(conf.low, orientation < CONFIDENT, conf.value, score, maps, residual)
-            if not conf.low and run <= len(start.alternatives):  # the init's start and its runner-ups
-                confident_runs.append((run, maps, conf))
-            if best is None or key < best[0]:
-                best = (key, run, last, maps, conf)
-    maps = conf = agreement = None  # maps: a _RunMaps, or (p2p_xy, p2p_yx) after the polish
-    if best is not None:
-        _, run, last, maps, conf = best
-        others = [m for r, m, _ in confident_runs if r != run]
-        if others and not conf.low:
-            # two confident runs, two maps: if they differ, the shape is ambiguous here (a body turned front
-            # to back keeps its distances and its orientation) and the map kept may be the wrong one
-            agreement = min(map_agreement(mesh_y, maps.xy, m.xy, isometry().samples) for m in others)
-            conf = with_agreement(conf, agreement)
-        if runs_done > 1:
-            log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, runs_done, conf.value)
-            yield Phase("select", f"run {run + 1} of {runs_done} kept", 0.0,
-                        {"run": run, "state": last, "maps": maps.both()})
-        elif not options.polish:
-            yield Phase("maps", "of the only run", 0.0, maps.both() if inverse else (maps.xy, None))
-    if options.polish and last is not None:
+            self.anchors = landmark_anchors(self.mesh_x, self.mesh_y, lm, weight=o.landmark_weight,
+                                            width=o.landmark_width, rule=o.landmark_rule)
+            check = inconsistent_landmarks(self.anchors)
+            for msg in check.messages():
+                log.info("%s", msg)  # in the result and the phase; the front ends show them
+            yield Phase("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent",
+                        time.perf_counter() - t, {"anchors": self.anchors, "check": check})
+        self.isometry = _Lazy(lambda: IsometryProbe(self.mesh_x, self.mesh_y, seed=o.seed))
+        self.n_runs, self.budget = o.restarts, max(o.restarts, o.max_runs)
+        if not isinstance(self.init, str):
+            self.budget = self.n_runs  # a given map starts every run: more runs would start from it again
+        self.scored = self.budget > 1
+        # one orientation probe for the init, the runs and the confidence (the init's own is built alike)
+        needed = self.scored or self.confidence or (isinstance(self.init, str) and self.init == "auto")
+        self.probe = OrientationProbe(self.mesh_x, seed=o.seed) if needed else None
+
+    def _init_isometry(self):
+        return self.isometry() if self.options.init_rank == "isometry" else None
+
+    def initial_start(self):
+        init, sx, sy = self.init, self.sx, self.sy
         t = time.perf_counter()
-        p_xy, p_yx = maps.both() if maps is not None else last.maps()
-        yield Phase("maps", "from the last C", time.perf_counter() - t, (p_xy, p_yx))
-        for r in bijective_refine_iter(sx.evecs, sy.evecs, sx.mass, sy.mass, p_xy, p_yx, k=last.k,
-                                       iters=options.polish, search=options.dense_nn,
-                                       anchors=anchors):
-            yield Phase("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, r)
-            maps = _RunMaps(None, (r.p2p_xy, r.p2p_yx))
-        conf = None  # the polished map is another map (its agreement with the other runs stands)
-    if confidence and last is not None:
+        info: dict = {}
+        if isinstance(init, np.ndarray):
+            start, info["kind"] = _init.Start(p2p=init if self.anchors is None else self.anchors.pin_xy(init)), "map"
+        elif init == "landmarks":
+            C0 = _init.landmark_fmap(self.mesh_x, self.mesh_y, sx, sy, self.lm,
+                                     distances=(self.anchors.D_x, self.anchors.D_y))
+            start, info["kind"] = _init.Start(C=C0), "landmarks"
+        else:
+            start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, sx, sy, seed=self.options.seed,
+                                                isometry=self._init_isometry(), probe=self.probe)
+            info.update(auto, kind="auto")
+        yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
+        return start
+
+    # ---------------------------------------------------------------- the runs
+    def _residual(self, run_maps: "_RunMaps") -> float:
+        return pullback_residual(self.sx.evecs, self.sy.evecs, self.sx.mass, self.sy.mass, *run_maps.both())
+
+    def runs(self, start):
+        """Restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
+        with the next seeds (its probes are random too); after a landmark start, fresh automatic inits too
+        (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6); a warm
+        start (a given map) starts each run the same way.  Past ``restarts``, more runs are made only while
+        the best run's confidence is low, up to ``max_runs`` (adaptive effort).  Returns the best
+        ``(key, run, last state, maps, confidence)``, or None when runs are not scored."""
+        o, n_runs = self.options, self.n_runs
+        best = None
+        for run, run_start in enumerate(start.runs(self.budget)):
+            if run >= n_runs:
+                runner_up = run <= len(start.alternatives)  # the init found distinct starts that fit as well
+                if not best[4].low and not runner_up:
+                    break
+                log.info("run %d of at most %d: %s", run + 1, self.budget,
+                         f"the best so far is unsure ({best[4].value:.2f})" if best[4].low else "the init's runner-up start")
+            run_options = replace(o, seed=o.seed + run)
+            if run > len(start.alternatives) and isinstance(self.init, str) and self.init in ("auto", "landmarks"):
+                t = time.perf_counter()
+                run_start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, self.sx, self.sy, seed=run_options.seed,
+                                                        isometry=self._init_isometry(),
+                                                        probe=self.probe if run_options.seed == o.seed else None)
+                run_start = replace(run_start, alternatives=())
+                yield Phase("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
+                            {"start": run_start, "info": auto})
+            if run_start.C is not None:
+                run_options = run_options.starting_at(len(run_start.C))  # none of the signs the init fixed is dropped
+            if run_start.p2p is None and o.bidirectional:
+                run_start = _init.Start(p2p=run_start.dense(self.sx, self.sy))  # its first target samples need a map
+            if n_runs > 1 or run > 0:
+                alt = ", the automatic init's runner-up" if 1 <= run <= len(start.alternatives) else ""
+                more = "" if run < n_runs else ", the best so far unsure"
+                yield Phase("restart", f"{run + 1}/{n_runs if run < n_runs else self.budget} "
+                                       f"(seed {run_options.seed}{alt}{more})", 0.0, run)
+            last = None
+            for last in iterate(self.sx.evecs, self.sy.evecs, self.sx.evals, self.sy.evals, run_start.p2p, run_options,
+                                C_init=run_start.C, landmarks=self.lm, F_x=self.mesh_x.F, V_y=self.mesh_y.V,
+                                N_y=self.mesh_y.vertex_normals, mass_x=self.sx.mass, anchors=self.anchors):
+                yield last
+            self.last = last
+            self.runs_done += 1
+            if self.scored:
+                cand = yield from self._candidate(run, last, len(start.alternatives))
+                if best is None or cand[0] < best[0]:
+                    best = cand
+        return best
+
+    def _candidate(self, run, last, n_alternatives):
+        """Score a finished run: ``(key, run, last, maps, confidence)``."""
+        t = time.perf_counter()
+        maps = _RunMaps(last)  # the map back is computed only where it is needed
+        # the residual ranks confident runs: computed when there is another run to rank against
+        score = self._residual(maps) if self.n_runs > 1 else None
+        orientation = self.probe.score(self.mesh_y, maps.xy[self.probe.rows])
+        conf = map_confidence(self.mesh_x, self.mesh_y, maps.xy, isometry=self.isometry(), orientation=self.probe)
+        detail = "" if score is None else f"pullback residual {score:.4g}, "
+        yield Phase("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}",
+                    time.perf_counter() - t, {"run": run, "score": score, "orientation": orientation, "confidence": conf})
+        # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
+        # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
+        # development pairs), among unsure ones the most confident
+        key = _RunKey(conf.low, orientation < CONFIDENT, conf.value, score, maps, self._residual)
+        if not conf.low and run <= n_alternatives:  # the init's start and its runner-ups
+            self.confident_runs.append((run, maps, conf))
+        return key, run, last, maps, conf
+
+    # ---------------------------------------------------------------- the map kept
+    def kept(self, best):
+        """``(maps, confidence, agreement, last state)`` of the run kept; maps: a _RunMaps, or None."""
+        maps = conf = agreement = None
+        last = getattr(self, "last", None)
+        if best is not None:
+            _, run, last, maps, conf = best
+            others = [m for r, m, _ in self.confident_runs if r != run]
+            if others and not conf.low:
+                # two confident runs, two maps: if they differ, the shape is ambiguous here (a body turned front
+                # to back keeps its distances and its orientation) and the map kept may be the wrong one
+                agreement = min(map_agreement(self.mesh_y, maps.xy, m.xy, self.isometry().samples) for m in others)
+                conf = with_agreement(conf, agreement)
+            if self.runs_done > 1:
+                log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, self.runs_done, conf.value)
+                yield Phase("select", f"run {run + 1} of {self.runs_done} kept", 0.0,
+                            {"run": run, "state": last, "maps": maps.both()})
+            elif not self.options.polish:
+                yield Phase("maps", "of the only run", 0.0, maps.both() if self.inverse else (maps.xy, None))
+        return maps, conf, agreement, last
+
+    def polish(self, maps, conf, last):
+        o = self.options
+        if o.polish and last is not None:
+            t = time.perf_counter()
+            p_xy, p_yx = maps.both() if maps is not None else last.maps()
+            yield Phase("maps", "from the last C", time.perf_counter() - t, (p_xy, p_yx))
+            for r in bijective_refine_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, self.sy.mass, p_xy, p_yx,
+                                           k=last.k, iters=o.polish, search=o.dense_nn, anchors=self.anchors):
+                yield Phase("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, r)
+                maps = _RunMaps(None, (r.p2p_xy, r.p2p_yx))
+            conf = None  # the polished map is another map (its agreement with the other runs stands)
+        return maps, conf, last
+
+    def final_confidence(self, maps, conf, agreement, last):
+        if not self.confidence or last is None:
+            return
         t = time.perf_counter()
         if maps is None:
             maps = _RunMaps(last)
-            yield Phase("maps", "from the last C", 0.0, maps.both() if inverse else (maps.xy, None))
+            yield Phase("maps", "from the last C", 0.0, maps.both() if self.inverse else (maps.xy, None))
             t = time.perf_counter()
         if conf is None:
-            conf = map_confidence(mesh_x, mesh_y, maps.xy, isometry=isometry(), orientation=probe)
+            conf = map_confidence(self.mesh_x, self.mesh_y, maps.xy, isometry=self.isometry(), orientation=self.probe)
             if agreement is not None:
                 conf = with_agreement(conf, agreement)
         if conf.low:

@@ -116,8 +116,6 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     :class:`~icskm_core.icskm.IterationState` per refinement iteration, and
     finally the :class:`SymmetryResult`.
     """
-    from .geodesic import DistanceSolver, farthest_point_sampling
-
     t0 = time.perf_counter()
     timings = {}
     if spectrum is None:
@@ -132,36 +130,9 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     t = time.perf_counter()
     k0 = min(k0, k - 1)
     probe = OrientationProbe(mesh, seed=seed)
-    scale = np.sqrt(mesh.area)
-    V = np.asarray(mesh.V)
-    rng = np.random.default_rng(seed)
-    T_screen = np.sort(rng.choice(mesh.n_vertices, size=min(4000, mesh.n_vertices), replace=False))
-    # probes and orientation checks search a random subset of the vertices: they need the map's shape only
-    T_probe = np.sort(rng.choice(mesh.n_vertices, size=min(probe_points, mesh.n_vertices), replace=False))
-    screen_opts = Options(k=min(20, k), iters=6, samples=500, k_start=min(7, k), beta=0.1, method="icp", seed=seed)
-    probe_opts = Options(k=min(30, k), iters=10, samples=1000, k_start=min(k0 + 1, 30), beta=0.1, method="icp", seed=seed)
-
-    def try_C(C0, screen):
-        T = T_screen if screen else T_probe
-        Phi_t = Phi[T]
-        last = None
-        for last in iterate(Phi, Phi_t, lam, lam, None, screen_opts if screen else probe_opts, C_init=C0):
-            pass
-        image = T[map_from_C(last.C, Phi, Phi_t, rows=probe.rows)]
-        moved = float(np.mean(np.linalg.norm(V[image] - V[probe.rows], axis=1) / scale > 0.05))
-        return {"signs": np.diag(C0).copy(), "orientation": probe.score(mesh, image), "distortion": last.distortion,
-                "moved": moved, "C": last.C, "C0": C0}
-
-    # screen every non-identity sign pattern of the first 6 functions cheaply, probe the best fully
-    screened = [try_C(np.diag(np.r_[1.0, d, np.ones(k0 - 6)] if k0 > 6 else np.r_[1.0, d][: k0 + 1]), True)
-                for d in itertools.product((1.0, -1.0), repeat=min(6, k0)) if min(d) < 0]
-    ranked = sorted(screened, key=lambda c: (not (c["orientation"] < -0.2 and c["moved"] > 0.5), c["distortion"]))
-    cands = [try_C(c["C0"], False) for c in ranked[:4]]
-    cands += [try_C(np.diag(d), False) for d in antisymmetric_candidates(spectrum, k0)]
-    # orientation-reversing and not (nearly) the identity first, then by distortion
-    order = sorted(cands, key=lambda c: (not (c["orientation"] < -0.2 and c["moved"] > 0.5), not c["moved"] > 0.5, c["distortion"]))
+    cands, order, n_screened, T_probe = _candidates(mesh, spectrum, k, k0, probe, seed, probe_points)
     timings["candidates"] = time.perf_counter() - t
-    yield SymmetryPhase("candidates", f"{len(screened)} sign patterns screened, {len(cands)} probed", timings["candidates"])
+    yield SymmetryPhase("candidates", f"{n_screened} sign patterns screened, {len(cands)} probed", timings["candidates"])
 
     # the identity attracts a self-map: a refinement that drifts there is dropped for the next candidate
     t = time.perf_counter()
@@ -170,9 +141,7 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
         state = None
         for state in iterate(Phi, Phi, lam, lam, None, options, C_init=best["C"], mass_x=spectrum.mass):
             yield state
-        rows_img = T_probe[map_from_C(np.asarray(state.C), Phi, Phi[T_probe], rows=probe.rows)]
-        o_ = probe.score(mesh, rows_img)
-        moved_ = float(np.mean(np.linalg.norm(V[rows_img] - V[probe.rows], axis=1) / scale > 0.05))
+        o_, moved_ = _reverses(mesh, probe, T_probe[map_from_C(np.asarray(state.C), Phi, Phi[T_probe], rows=probe.rows)])
         tried.append((o_, moved_, state, best))
         if o_ <= -0.5 and moved_ > 0.5:
             break
@@ -192,17 +161,7 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     else:
         p2p = map_from_C(C, Phi, Phi, method=options.dense_nn)
     orient = probe.score(mesh, p2p[probe.rows])
-    solver = DistanceSolver(mesh.V, mesh.F)
-    pts = farthest_point_sampling(mesh.V, n_samples)
-    sample_d = solver.between(pts, p2p[pts]) / scale
-    # the axis: vertices whose image is (nearly) themselves
-    gap = np.linalg.norm(mesh.V - mesh.V[p2p], axis=1) / scale
-    axis = np.flatnonzero(gap <= axis_tol)
-    if len(axis) == 0:
-        axis = np.argsort(gap)[: max(1, mesh.n_vertices // 200)]
-    distance = 2.0 * np.maximum(solver.from_vertices(axis), 0.0) / scale
-    distance[axis] = 0.0  # sources: the heat method smooths them slightly off zero
-    sample_d = np.maximum(sample_d, 0.0)
+    axis, distance, pts, sample_d = _axis_and_distance(mesh, p2p, n_samples, axis_tol)
     timings["distance"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     info = {
@@ -213,6 +172,63 @@ def symmetry_iter(mesh, options: Options = SYMMETRY_OPTIONS, *, spectrum: Spectr
     }
     log.info("symmetry: %d candidates, orientation %.2f, %d axis vertices, %.1fs", len(cands), orient, len(axis), timings["total"])
     yield SymmetryResult(p2p, distance, axis, pts, sample_d, C, orient, info)
+
+
+def _reverses(mesh, probe, image) -> tuple[float, float]:
+    """(orientation score, share of probe vertices moved over 0.05 sqrt(area)) of a self-map's images."""
+    V = np.asarray(mesh.V)
+    moved = float(np.mean(np.linalg.norm(V[image] - V[probe.rows], axis=1) / np.sqrt(mesh.area) > 0.05))
+    return probe.score(mesh, image), moved
+
+
+def _candidates(mesh, spectrum, k, k0, probe, seed, probe_points):
+    """Sign patterns of a self-map, screened then probed: ``(probed, their order, n screened, T_probe)``."""
+    Phi, lam = spectrum.evecs, spectrum.evals
+    rng = np.random.default_rng(seed)
+    T_screen = np.sort(rng.choice(mesh.n_vertices, size=min(4000, mesh.n_vertices), replace=False))
+    # probes and orientation checks search a random subset of the vertices: they need the map's shape only
+    T_probe = np.sort(rng.choice(mesh.n_vertices, size=min(probe_points, mesh.n_vertices), replace=False))
+    screen_opts = Options(k=min(20, k), iters=6, samples=500, k_start=min(7, k), beta=0.1, method="icp", seed=seed)
+    probe_opts = Options(k=min(30, k), iters=10, samples=1000, k_start=min(k0 + 1, 30), beta=0.1, method="icp", seed=seed)
+
+    def try_C(C0, screen):
+        T = T_screen if screen else T_probe
+        Phi_t = Phi[T]
+        last = None
+        for last in iterate(Phi, Phi_t, lam, lam, None, screen_opts if screen else probe_opts, C_init=C0):
+            pass
+        orientation, moved = _reverses(mesh, probe, T[map_from_C(last.C, Phi, Phi_t, rows=probe.rows)])
+        return {"signs": np.diag(C0).copy(), "orientation": orientation, "distortion": last.distortion,
+                "moved": moved, "C": last.C, "C0": C0}
+
+    # screen every non-identity sign pattern of the first 6 functions cheaply, probe the best fully
+    screened = [try_C(np.diag(np.r_[1.0, d, np.ones(k0 - 6)] if k0 > 6 else np.r_[1.0, d][: k0 + 1]), True)
+                for d in itertools.product((1.0, -1.0), repeat=min(6, k0)) if min(d) < 0]
+    ranked = sorted(screened, key=lambda c: (not (c["orientation"] < -0.2 and c["moved"] > 0.5), c["distortion"]))
+    cands = [try_C(c["C0"], False) for c in ranked[:4]]
+    cands += [try_C(np.diag(d), False) for d in antisymmetric_candidates(spectrum, k0)]
+    # orientation-reversing and not (nearly) the identity first, then by distortion
+    order = sorted(cands, key=lambda c: (not (c["orientation"] < -0.2 and c["moved"] > 0.5), not c["moved"] > 0.5,
+                                         c["distortion"]))
+    return cands, order, len(screened), T_probe
+
+
+def _axis_and_distance(mesh, p2p, n_samples: int, axis_tol: float):
+    """The symmetry axis (vertices whose image is nearly themselves), d(x, phi(x)) everywhere (twice the
+    geodesic distance to the axis) and at ``n_samples`` farthest-point samples (heat method)."""
+    from .geodesic import DistanceSolver, farthest_point_sampling
+
+    scale = np.sqrt(mesh.area)
+    solver = DistanceSolver(mesh.V, mesh.F)
+    pts = farthest_point_sampling(mesh.V, n_samples)
+    sample_d = solver.between(pts, p2p[pts]) / scale
+    gap = np.linalg.norm(mesh.V - mesh.V[p2p], axis=1) / scale
+    axis = np.flatnonzero(gap <= axis_tol)
+    if len(axis) == 0:
+        axis = np.argsort(gap)[: max(1, mesh.n_vertices // 200)]
+    distance = 2.0 * np.maximum(solver.from_vertices(axis), 0.0) / scale
+    distance[axis] = 0.0  # sources: the heat method smooths them slightly off zero
+    return axis, distance, pts, np.maximum(sample_d, 0.0)
 
 
 def symmetry_map(mesh, options: Options = SYMMETRY_OPTIONS, **kwargs) -> SymmetryResult:

@@ -9,7 +9,7 @@ from .camera import AXES
 
 def build_menus(w) -> dict:
     """File, Edit, View and Run menus of window ``w``; returns the actions by name (tests press them)."""
-    d, acts = w.dialogs, {}
+    acts = {}
     bar = w.menuBar()
 
     def add(menu, name, fn, key=None):
@@ -20,7 +20,29 @@ def build_menus(w) -> dict:
         acts[name] = a
         return a
 
-    m = bar.addMenu("&File")
+    _file_menu(w, bar.addMenu("&File"), add)
+    e = bar.addMenu("&Edit")
+    add(e, "Undo", w.session.undo, QtGui.QKeySequence.StandardKey.Undo)
+    add(e, "Redo", w.session.redo, QtGui.QKeySequence.StandardKey.Redo)
+    add(e, "Delete landmark", w.delete_selected, QtGui.QKeySequence.StandardKey.Delete)
+    panels = _view_menu(w, bar.addMenu("&View"), add, acts)
+    r = bar.addMenu("&Run")
+    add(r, "Run", w.start_run, "Ctrl+Return")
+    add(r, "Cancel run", w.cancel_run, "Escape")
+    add(r, "Symmetry of the source", w.start_symmetry)
+    # every shortcut works wherever the focus is (a 3D view takes the keyboard focus, and a floating panel
+    # is a window of its own); a modal dialog still shadows them
+    for menu in bar.findChildren(QtWidgets.QMenu):
+        for act in menu.actions():
+            if not act.shortcut().isEmpty():
+                act.setShortcutContext(QtCore.Qt.ShortcutContext.ApplicationShortcut)
+    panels.setShortcutContext(QtCore.Qt.ShortcutContext.ApplicationShortcut)
+    w.reset_view_action = acts["Reset view"]
+    return acts
+
+
+def _file_menu(w, m, add) -> None:
+    d = w.dialogs
     add(m, "Open source...", lambda: d.open_mesh("source"), "Ctrl+O")
     add(m, "Open target...", lambda: d.open_mesh("target"), "Ctrl+Shift+O")
     w.recent_menu = m.addMenu("Recent files")
@@ -45,12 +67,9 @@ def build_menus(w) -> dict:
     m.addSeparator()
     add(m, "Quit", w.close, QtGui.QKeySequence.StandardKey.Quit)
 
-    e = bar.addMenu("&Edit")
-    add(e, "Undo", w.session.undo, QtGui.QKeySequence.StandardKey.Undo)
-    add(e, "Redo", w.session.redo, QtGui.QKeySequence.StandardKey.Redo)
-    add(e, "Delete landmark", w.delete_selected, QtGui.QKeySequence.StandardKey.Delete)
 
-    v = bar.addMenu("&View")
+def _view_menu(w, v, add, acts):
+    """Reset view, the panels, View up, the colour modes and textures; returns the panels' toggle."""
     add(v, "Reset view", w.reset_view, "R")
     panels = w.panels.toggleViewAction()
     panels.setText("Panels")
@@ -73,18 +92,4 @@ def build_menus(w) -> dict:
     add(v, "Checkerboard texture", lambda: w.set_texture("checker"), "C")
     add(v, "UV grid texture", lambda: w.set_texture("uvgrid"), "U")
     add(v, "Vertex colours", lambda: w.set_texture("colours"), "V")
-
-    r = bar.addMenu("&Run")
-    add(r, "Run", w.start_run, "Ctrl+Return")
-    add(r, "Cancel run", w.cancel_run, "Escape")
-    add(r, "Symmetry of the source", w.start_symmetry)
-
-    # every shortcut works wherever the focus is (a 3D view takes the keyboard focus, and a floating panel
-    # is a window of its own); a modal dialog still shadows them
-    for menu in bar.findChildren(QtWidgets.QMenu):
-        for act in menu.actions():
-            if not act.shortcut().isEmpty():
-                act.setShortcutContext(QtCore.Qt.ShortcutContext.ApplicationShortcut)
-    panels.setShortcutContext(QtCore.Qt.ShortcutContext.ApplicationShortcut)
-    w.reset_view_action = acts["Reset view"]
-    return acts
+    return panels

@@ -27,27 +27,13 @@ from _common import data_dir, machine, write_json  # noqa: E402
 def main() -> None:
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "bench-out")
     out.mkdir(parents=True, exist_ok=True)
-    import igl
     import numpy as np
     from qtpy import QtWidgets
 
-    from app.model import Session
     from app.window import StudioWindow
-    from icskm_core import read_mesh
-    from icskm_core.mesh import write_off
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
-    d = data_dir() / "tosca" / "meshes"
-    with tempfile.TemporaryDirectory() as tmp:
-        paths = []
-        for name in ("cat0", "cat6"):
-            m = read_mesh(d / f"{name}.off")
-            V, F = igl.upsample(np.asarray(m.V), np.asarray(m.F))
-            paths.append(Path(tmp) / f"{name}_x4.off")
-            write_off(paths[-1], V, F)
-        s = Session()
-        s.load("source", paths[0])
-        s.load("target", paths[1])
+    s = _upsampled_pair()
     w = StudioWindow(s)
     w.quiet_dialogs = True
     w.resize(1400, 800)
@@ -113,14 +99,42 @@ def main() -> None:
            "drag_full_ms": {"median": 1000 * float(np.median(full)), "p90": 1000 * float(np.percentile(full, 90))},
 "landmark_drag_ms": {"median": 1000 * float(np.median(lm_drag)), "p90": 1000 * float(np.percentile(lm_drag, 90))},
            "update_ms": {"median": 1000 * float(np.median(upd)), "max": 1000 * float(upd.max())}}
+    _print(res)
+    write_json(out / "studio_fluidity.json", res)
+    w.close()
+
+
+def _upsampled_pair():
+    """cat0 and cat6 upsampled once (igl.upsample: 4x the triangles) in a session."""
+    import igl
+    import numpy as np
+
+    from app.model import Session
+    from icskm_core import read_mesh
+    from icskm_core.mesh import write_off
+
+    d = data_dir() / "tosca" / "meshes"
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = []
+        for name in ("cat0", "cat6"):
+            m = read_mesh(d / f"{name}.off")
+            V, F = igl.upsample(np.asarray(m.V), np.asarray(m.F))
+            paths.append(Path(tmp) / f"{name}_x4.off")
+            write_off(paths[-1], V, F)
+        s = Session()
+        s.load("source", paths[0])
+        s.load("target", paths[1])
+    return s
+
+
+def _print(res):
+    n = res["vertices"]
     print(f"studio, two views of {n} vertices ({res['triangles']} triangles), {res['renderer']}: a mouse move of a "
           f"camera drag (both views) {res['drag_ms']['median']:.0f} ms median ({res['drag_fps']:.1f} frames/s), "
           f"90th percentile {res['drag_ms']['p90']:.0f} ms, drawing stand-ins of {res['stand_in_triangles']} triangles; "
           f"drawing the full meshes {res['drag_full_ms']['median']:.0f} ms median; a mouse move dragging a landmark along the "
           f"source {res['landmark_drag_ms']['median']:.0f} ms median, 90th percentile {res['landmark_drag_ms']['p90']:.0f} ms; a new map on the target "
           f"{res['update_ms']['median']:.0f} ms median, {res['update_ms']['max']:.0f} ms max")
-    write_json(out / "studio_fluidity.json", res)
-    w.close()
 
 
 def _renderer(view) -> str:

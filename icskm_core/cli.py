@@ -393,11 +393,8 @@ def _cmd_cache(a) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="icskm", description="Iterative Closest Spectral Kernel Maps: dense correspondence between triangle meshes.")
-    p.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _add_match(sub) -> None:
+    """icskm match"""
     m = sub.add_parser("match", help="compute a dense map from SRC to TGT")
     m.add_argument("source", metavar="SRC")
     m.add_argument("target", metavar="TGT")
@@ -410,6 +407,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_algorithm_args(m)
     m.set_defaults(func=_cmd_match)
 
+
+def _add_eval(sub) -> None:
+    """icskm eval"""
     e = sub.add_parser("eval", help="geodesic error of a map (Princeton protocol)")
     e.add_argument("source", metavar="SRC")
     e.add_argument("target", metavar="TGT")
@@ -424,6 +424,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--json", action="store_true", help="print the summary as JSON")
     e.set_defaults(func=_cmd_eval)
 
+
+def _add_symmetry(sub) -> None:
+    """icskm symmetry"""
     y = sub.add_parser("symmetry", help="intrinsic reflective symmetry: an orientation-reversing self-map")
     y.add_argument("mesh", metavar="MESH")
     y.add_argument("-o", "--output", required=True, metavar="MAP", help="self-map file (as for match)")
@@ -438,6 +441,9 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("-q", "--quiet", action="store_true")
     y.set_defaults(func=_cmd_symmetry)
 
+
+def _add_bench(sub) -> None:
+    """icskm bench"""
     from .presets import PRESETS
 
     b = sub.add_parser("bench", help="the Princeton protocol over a dataset folder")
@@ -473,6 +479,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("-q", "--quiet", action="store_true")
     b.set_defaults(func=_cmd_bench)
 
+
+def _add_texture(sub) -> None:
+    """icskm texture"""
     t = sub.add_parser("texture", help="carry an image texture from SRC to TGT through a map (OBJ + MTL + PNG, or PLY)")
     t.add_argument("source", metavar="SRC")
     t.add_argument("target", metavar="TGT")
@@ -486,9 +495,20 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.obj (+ OUT.mtl, OUT.png) or OUT.ply")
     t.set_defaults(func=_cmd_texture)
 
+
+def _add_cache(sub) -> None:
+    """icskm cache"""
     c = sub.add_parser("cache", help="show or clear the eigenpair cache")
     c.add_argument("action", choices=["info", "clear"], nargs="?", default="info")
     c.set_defaults(func=_cmd_cache)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="icskm", description="Iterative Closest Spectral Kernel Maps: dense correspondence between triangle meshes.")
+    p.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for add in (_add_match, _add_eval, _add_symmetry, _add_bench, _add_texture, _add_cache):
+        add(sub)
     return p
 
 

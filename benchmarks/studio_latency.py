@@ -5,7 +5,11 @@ while the worker runs (the longest time the GUI thread was blocked), and the
 window records how long each per-iteration update took to render.
 Run under a display (e.g. xvfb-run).
 
-Usage: xvfb-run -a python benchmarks/studio_latency.py [OUT_DIR] [--iters N]
+With ``--texture checker`` (or uvgrid) the target shows the image carried
+through each iteration's map (per-corner texture coordinates), and the
+figures go to ``studio_latency_texture.json``.
+
+Usage: xvfb-run -a python benchmarks/studio_latency.py [OUT_DIR] [--iters N] [--texture checker]
 """
 
 from __future__ import annotations
@@ -20,8 +24,9 @@ from _common import data_dir, machine, write_json  # noqa: E402
 
 
 def main() -> None:
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
     iters = int(sys.argv[sys.argv.index("--iters") + 1]) if "--iters" in sys.argv else 45
+    texture = sys.argv[sys.argv.index("--texture") + 1] if "--texture" in sys.argv else None
+    args = [a for i, a in enumerate(sys.argv[1:], 1) if not a.startswith("--") and sys.argv[i - 1] not in ("--iters", "--texture")]
     out = Path(args[0] if args else "bench-out")
     out.mkdir(parents=True, exist_ok=True)
     from qtpy import QtCore, QtWidgets
@@ -38,6 +43,8 @@ def main() -> None:
     w = StudioWindow(s)
     w.quiet_dialogs = True
     w.show()
+    if texture and not w.set_texture(texture, "cylinder"):
+        raise SystemExit(w.last_error)
     gaps, ends, last = [], [], [time.perf_counter()]
 
     def tick():
@@ -73,15 +80,15 @@ def main() -> None:
            "p99_gui_block_ms": 1000 * (sorted(gaps)[int(0.99 * (len(gaps) - 1))] - 0.010) if gaps else None,
            "updates": len(upd), "max_update_ms": 1000 * max(upd) if upd else None,
            "median_update_ms": 1000 * sorted(upd)[len(upd) // 2] if upd else None, "last_error": w.last_error,
-           "run_stand_in": w.views.run_stand_in,
+           "run_stand_in": w.views.run_stand_in, "texture": texture,
            "longest_stalls": stalls}
-    print(f"studio david0 -> david12, {iters} iterations, {wall:.0f} s: GUI thread blocked at most "
+    print(f"studio david0 -> david12{', texture ' + texture if texture else ''}, {iters} iterations, {wall:.0f} s: GUI thread blocked at most "
           f"{res['max_gui_block_ms']:.0f} ms (99th percentile {res['p99_gui_block_ms']:.0f} ms); "
           f"{len(upd)} updates, each rendered in at most {res['max_update_ms']:.0f} ms (median {res['median_update_ms']:.0f} ms)")
     for st in stalls:
         what = ", ".join(f"update {u['update']} ({u['ms']:.0f} ms)" for u in st["updates_inside"]) or "no update"
         print(f"  stall of {st['ms']:.0f} ms at {st['at_s']:.1f} s: {what}")
-    write_json(out / "studio_latency.json", res)
+    write_json(out / ("studio_latency_texture.json" if texture else "studio_latency.json"), res)
 
 
 if __name__ == "__main__":

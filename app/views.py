@@ -93,6 +93,7 @@ class ViewPair:
         self.update_seconds: list[float] = []
         self.update_started: list[float] = []  # perf_counter at the start of each update (latency benchmark)
         self.run_stand_in = None  # the last run's updates drew the target's stand-in: why (full frame ms) and size
+        self._image_stale = False  # the target's texture coordinates lag the map (a stand-in was drawn instead)
         self.closed = False
 
     @property
@@ -248,10 +249,9 @@ class ViewPair:
             scalar.Modified()
         rgb = self.polys["target"]["texture"]
         if "image" in self.polys["target"]:
-            T = self.target_corner_uv()
-            image_poly = self.polys["target"]["image"]
-            image_poly.active_texture_coordinates[:] = T.reshape(-1, 2)
-            image_poly.Modified()
+            self._image_stale = True
+            if not (self.stand_ins_shown and "target" in self.proxies):  # else when the full mesh comes back
+                self._update_image()
             if "target" in self.proxies:  # the stand-in shows the image's colour at each vertex
                 rgb.point_data["rgb"][:] = tex.sample(self.image, tex.pull_back(self.uv_x, s.p2p_yx))
                 rgb.Modified()
@@ -264,6 +264,17 @@ class ViewPair:
         self.updates += 1
         self.update_started.append(t0)
         self.update_seconds.append(time.perf_counter() - t0)
+
+    def _update_image(self) -> None:
+        """The target's per-corner texture coordinates for the map shown (8 ms of numpy on david12)."""
+        image_poly = self.polys.get("target", {}).get("image")
+        if image_poly is None or not self._image_stale:
+            return
+        T = self.target_corner_uv()
+        if T is not None:
+            image_poly.active_texture_coordinates[:] = T.reshape(-1, 2)
+            image_poly.Modified()
+        self._image_stale = False
 
     def target_rgb(self) -> np.ndarray | None:
         """Per-vertex colours of the target as shown in the texture view (for a PLY export)."""
@@ -318,6 +329,8 @@ class ViewPair:
         (self._lod_reasons.add if on else self._lod_reasons.discard)(reason)
         if bool(self._lod_reasons) == before or not self.proxies:
             return
+        if not self._lod_reasons:
+            self._update_image()  # the full textured mesh comes back with the map shown
         self._engage_proxies(bool(self._lod_reasons))
         if not self._lod_reasons:
             self.render()

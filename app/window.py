@@ -299,18 +299,22 @@ class StudioWindow(QtWidgets.QMainWindow):
                     self.views.show(side)
             self.cameras.reset()
             self.run_panel.show_options(self.session.options, self.session.preset)
+        if event in ("mode", "texture", "truth", "session"):
+            self.views.apply_mode()  # which actor shows: both views render
         if event in ("map", "history", "mode", "texture", "truth", "session"):
-            self.views.apply_mode()
-            self.views.update_colours()
+            self.views.update_colours()  # the target's arrays in place: the target view renders once
         if event == "map":
             self.energy.set_data(self.session.history)
         if event not in ("map", "history"):
-            self._refresh(replay=event in ("mesh", "session"))
+            self._refresh(replay=event in ("mesh", "session"), markers=event in ("mesh", "session", "landmarks"))
 
-    def _refresh(self, replay: bool = True):
+    def _refresh(self, replay: bool = True, markers: bool = True):
+        """The panels from the session; the landmark markers (both views render) and the replay slider
+        only when they may have changed (a run's reports arrive mid-run: no render for them)."""
         self.landmarks.show_session(self.session)
         self.view_panel.show_session(self.session)
-        self.views.show_landmarks()
+        if markers:
+            self.views.show_landmarks()
         if replay:
             self.view_panel.arm_replay(self.session.frames)
 

@@ -9,7 +9,10 @@ With ``--texture checker`` (or uvgrid) the target shows the image carried
 through each iteration's map (per-corner texture coordinates), and the
 figures go to ``studio_latency_texture.json``.
 
-Usage: xvfb-run -a python benchmarks/studio_latency.py [OUT_DIR] [--iters N] [--texture checker]
+``--settle S``: Run is pressed S seconds after the window is shown (default
+0.1 s, when the window's own first paint still falls inside the measure).
+
+Usage: xvfb-run -a python benchmarks/studio_latency.py [OUT_DIR] [--iters N] [--texture checker] [--settle S]
 """
 
 from __future__ import annotations
@@ -26,7 +29,10 @@ from _common import data_dir, machine, write_json  # noqa: E402
 def main() -> None:
     iters = int(sys.argv[sys.argv.index("--iters") + 1]) if "--iters" in sys.argv else 45
     texture = sys.argv[sys.argv.index("--texture") + 1] if "--texture" in sys.argv else None
-    args = [a for i, a in enumerate(sys.argv[1:], 1) if not a.startswith("--") and sys.argv[i - 1] not in ("--iters", "--texture")]
+    # seconds the window draws itself before Run is pressed (0.1: its first paint falls inside the measure)
+    settle = float(sys.argv[sys.argv.index("--settle") + 1]) if "--settle" in sys.argv else 0.1
+    flags = ("--iters", "--texture", "--settle")
+    args = [a for i, a in enumerate(sys.argv[1:], 1) if not a.startswith("--") and sys.argv[i - 1] not in flags]
     out = Path(args[0] if args else "bench-out")
     out.mkdir(parents=True, exist_ok=True)
     from qtpy import QtCore, QtWidgets
@@ -63,7 +69,7 @@ def main() -> None:
         timer.start(10)
         w.start_run()
 
-    QtCore.QTimer.singleShot(100, begin)
+    QtCore.QTimer.singleShot(int(1000 * settle), begin)
     app.exec()
     wall = time.perf_counter() - t0
     timer.stop()
@@ -80,7 +86,7 @@ def main() -> None:
            "p99_gui_block_ms": 1000 * (sorted(gaps)[int(0.99 * (len(gaps) - 1))] - 0.010) if gaps else None,
            "updates": len(upd), "max_update_ms": 1000 * max(upd) if upd else None,
            "median_update_ms": 1000 * sorted(upd)[len(upd) // 2] if upd else None, "last_error": w.last_error,
-           "run_stand_in": w.views.run_stand_in, "texture": texture,
+           "run_stand_in": w.views.run_stand_in, "texture": texture, "settle_s": settle,
            "longest_stalls": stalls}
     print(f"studio david0 -> david12{', texture ' + texture if texture else ''}, {iters} iterations, {wall:.0f} s: GUI thread blocked at most "
           f"{res['max_gui_block_ms']:.0f} ms (99th percentile {res['p99_gui_block_ms']:.0f} ms); "
@@ -88,7 +94,8 @@ def main() -> None:
     for st in stalls:
         what = ", ".join(f"update {u['update']} ({u['ms']:.0f} ms)" for u in st["updates_inside"]) or "no update"
         print(f"  stall of {st['ms']:.0f} ms at {st['at_s']:.1f} s: {what}")
-    write_json(out / ("studio_latency_texture.json" if texture else "studio_latency.json"), res)
+    name = "studio_latency" + ("_texture" if texture else "") + ("" if settle == 0.1 else f"_settle{settle:g}")
+    write_json(out / f"{name}.json", res)
 
 
 if __name__ == "__main__":

@@ -241,6 +241,8 @@ class ViewPair:
         s = self.session
         if s.p2p_yx is None or "target" not in self.polys or s.source is None:
             return
+        if not self.actors["target"][self._visible("target")].GetVisibility() and not self.stand_ins_shown:
+            self.apply_mode()  # the first map of an image texture: the textured actor takes over
         mode = s.colour_mode
         scalar = self.polys["target"]["scalar"]
         if mode in ("quality", "error"):
@@ -333,7 +335,11 @@ class ViewPair:
             self._update_image()  # the full textured mesh comes back with the map shown
         self._engage_proxies(bool(self._lod_reasons))
         if not self._lod_reasons:
-            self.render()
+            shown = {side: self._visible(side) for side in self.actors}
+            if any(not self.actors[side][key].GetVisibility() for side, key in shown.items()):
+                self.apply_mode()  # the map arrived under the stand-in: the textured actor takes over now
+            else:
+                self.render()
 
     @property
     def stand_ins_shown(self) -> bool:

@@ -84,6 +84,7 @@ def match_events(source, target, opts, pairs, init, truth=None, evaluate=False):
     with it every frame has an error map, and ``evaluate`` adds the protocol's figures at the end.
     """
     from icskm_core import match_iter
+    from icskm_core import pipeline as P
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
     from icskm_core.icskm import IterationState, maps_from_C
 
@@ -100,28 +101,27 @@ def match_events(source, target, opts, pairs, init, truth=None, evaluate=False):
                 p2p_xy, p2p_yx = ev.maps()
             last_distortion, last_map = ev.distortion, p2p_xy
             yield frames(run * opts.iters + ev.iteration, ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
-        elif ev.name == "select":  # the kept run's maps come back as a frame of their own
-            st, (p2p_xy, p2p_yx) = ev.payload["state"], ev.payload["maps"]
-            last_distortion, last_map = st.distortion, p2p_xy
+            continue
+        if isinstance(ev, P.RunSelected):  # the kept run's maps come back as a frame of their own
+            last_distortion, last_map = ev.state.distortion, ev.maps[0]
             yield Progress(ev.name, f"{ev.name}: {ev.detail}")
-            yield frames(after_runs, st.distortion, p2p_xy, p2p_yx)
-        elif ev.name == "polish":
-            r = ev.payload  # a RefineState: both maps refined on every vertex
-            last_map = r.p2p_xy
-            yield frames(after_runs + r.iteration, last_distortion, r.p2p_xy, r.p2p_yx)
-        elif ev.name == "confidence":
-            yield ConfidenceReady(ev.payload)
-        elif ev.name == "anchors":  # which landmark pairs disagree with the others (icskm_core.anchors)
-            landmark_anchors.append(ev.payload["anchors"])  # every frame's maps go through the landmarks
+            yield frames(after_runs, ev.state.distortion, *ev.maps)
+        elif isinstance(ev, P.PolishStep):  # both maps refined on every vertex
+            last_map = ev.state.p2p_xy
+            yield frames(after_runs + ev.state.iteration, last_distortion, ev.state.p2p_xy, ev.state.p2p_yx)
+        elif isinstance(ev, P.ConfidenceReady):
+            yield ConfidenceReady(ev.confidence)
+        elif isinstance(ev, P.AnchorsReady):  # which landmark pairs disagree with the others (icskm_core.anchors)
+            landmark_anchors.append(ev.anchors)  # every frame's maps go through the landmarks
             yield Progress(ev.name, f"{ev.name}: {ev.detail}")
-            yield LandmarkReport(ev.payload["anchors"].pairs, ev.payload["check"])
+            yield LandmarkReport(ev.anchors.pairs, ev.check)
         else:
-            if ev.name == "spectrum":
-                spectra.append(ev.payload)
-            elif ev.name == "restart":
-                run = ev.payload
+            if isinstance(ev, P.SpectrumReady):
+                spectra.append(ev.spectrum)
+            elif isinstance(ev, P.RunStarted):
+                run = ev.run
             yield Progress(ev.name, f"{ev.name}: {ev.detail}")
-            if ev.name == "init" and truth is not None and frames.bound is None:
+            if isinstance(ev, P.InitDone) and truth is not None and frames.bound is None:
                 yield Progress("error map", "error map: geodesic distances from 256 anchors on the source")
                 frames.start_error_map()
     if evaluate and truth is not None and last_map is not None:

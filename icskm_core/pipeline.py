@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Iterator, Union
 
 import numpy as np
@@ -25,25 +25,91 @@ from .validation import check_landmarks, check_map
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Phase", "MatchResult", "match_iter", "match"]
+__all__ = ["Phase", "SpectrumReady", "AnchorsReady", "InitDone", "RunStarted", "RunScored", "RunSelected", "MapsReady",
+           "PolishStep", "ConfidenceReady", "MatchResult", "match_iter", "match"]
 
 
 @dataclass(frozen=True)
 class Phase:
-    """A step other than an ICSKM iteration, with its time.
-
-    ``name`` is one of spectrum, anchors (payload: the landmarks'
-    :class:`~icskm_core.anchors.Anchors` and their consistency check), init,
-    restart (a run of the iterations
-    begins), reinit (a restart's own automatic init), candidate (a run ended; payload: its score), select (payload:
-    the kept run's last state and dense maps), maps, polish, confidence
-    (payload: the final map's :class:`~icskm_core.confidence.Confidence`).
-    """
+    """A step other than an ICSKM iteration, with its time: what every front end prints
+    (``name: detail``).  Each kind is a subclass with typed fields; consumers dispatch on the type."""
 
     name: str
     detail: str
     seconds: float
-    payload: object = field(default=None, repr=False, compare=False)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpectrumReady(Phase):
+    """One side's eigenpairs (``name`` "spectrum")."""
+
+    side: str
+    spectrum: Spectrum
+
+
+@dataclass(frozen=True, kw_only=True)
+class AnchorsReady(Phase):
+    """The landmarks' :class:`~icskm_core.anchors.Anchors` and their consistency check ("anchors")."""
+
+    anchors: Anchors
+    check: object
+
+
+@dataclass(frozen=True, kw_only=True)
+class InitDone(Phase):
+    """The initial map ("init"), or a restart's own automatic init ("reinit"): a
+    :class:`~icskm_core.init.Start` and the init's scores."""
+
+    start: object
+    info: dict
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunStarted(Phase):
+    """A run of the iterations begins ("restart"); ``run`` counts from 0."""
+
+    run: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunScored(Phase):
+    """A run ended and was scored ("candidate")."""
+
+    run: int
+    score: float | None
+    orientation: float
+    confidence: Confidence
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunSelected(Phase):
+    """The run kept ("select"): its last state and both dense maps."""
+
+    run: int
+    state: IterationState
+    maps: tuple
+
+
+@dataclass(frozen=True, kw_only=True)
+class MapsReady(Phase):
+    """Dense maps of the kept run ("maps"); ``p2p_yx`` None when not asked for."""
+
+    p2p_xy: np.ndarray
+    p2p_yx: np.ndarray | None
+
+
+@dataclass(frozen=True, kw_only=True)
+class PolishStep(Phase):
+    """One iteration of the bijective refinement ("polish"): a :class:`~icskm_core.refine.RefineState`."""
+
+    state: object
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConfidenceReady(Phase):
+    """The final map's :class:`~icskm_core.confidence.Confidence` ("confidence")."""
+
+    confidence: Confidence
 
 
 @dataclass(frozen=True)
@@ -105,8 +171,8 @@ def match_iter(
     an :class:`~icskm_core.icskm.IterationState` per iteration; with
     ``options.restarts > 1``, each run of the iterations is framed by a
     ``restart`` and a ``candidate`` phase and the runs end with a ``select``
-    phase (the kept run); with ``options.polish``, then a ``maps`` phase (payload: both dense maps) and
-    one ``polish`` phase per refinement iteration (payload: a
+    phase (the kept run); with ``options.polish``, then a ``maps`` phase (:class:`MapsReady`) and
+    one ``polish`` phase per refinement iteration (:class:`PolishStep`, holding a
     :class:`~icskm_core.refine.RefineState`).
 
     Parameters
@@ -129,7 +195,7 @@ def match_iter(
         (:func:`~icskm_core.spectrum.compute_spectra`).
     confidence : bool
         End with the final dense maps (a ``maps`` phase, when no other
-        phase carried them) and a ``confidence`` phase (payload: the kept
+        phase carried them) and a ``confidence`` phase (:class:`ConfidenceReady`: the kept
         map's :class:`~icskm_core.confidence.Confidence`).
     inverse : bool
         The final ``maps`` phase carries ``p2p_yx`` too (else None, one
@@ -172,8 +238,8 @@ class _Matcher:
             sx, sy = compute_spectra([mesh_x, mesh_y], o.k, cache=cache, parallel=parallel)
             for side, mesh, spec in (("source", mesh_x, sx), ("target", mesh_y, sy)):
                 # each phase reports its own time: solved side by side, the two overlap in wall time
-                yield Phase("spectrum", f"{side} ({mesh.n_vertices} vertices{', cached' if spec.from_cache else ''})",
-                            sum(spec.timings.values()), spec)
+                yield SpectrumReady("spectrum", f"{side} ({mesh.n_vertices} vertices{', cached' if spec.from_cache else ''})",
+                                    sum(spec.timings.values()), side=side, spectrum=spec)
         else:
             sx, sy = spectra
         self.sx, self.sy = sx, sy
@@ -192,8 +258,8 @@ class _Matcher:
             check = inconsistent_landmarks(self.anchors)
             for msg in check.messages():
                 log.info("%s", msg)  # in the result and the phase; the front ends show them
-            yield Phase("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent",
-                        time.perf_counter() - t, {"anchors": self.anchors, "check": check})
+            yield AnchorsReady("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent",
+                               time.perf_counter() - t, anchors=self.anchors, check=check)
         self.isometry = _Lazy(lambda: IsometryProbe(self.mesh_x, self.mesh_y, seed=o.seed))
         self.n_runs, self.budget = o.restarts, max(o.restarts, o.max_runs)
         if not isinstance(self.init, str):
@@ -220,7 +286,7 @@ class _Matcher:
             start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, sx, sy, seed=self.options.seed,
                                                 isometry=self._init_isometry(), probe=self.probe)
             info.update(auto, kind="auto")
-        yield Phase("init", info["kind"], time.perf_counter() - t, {"start": start, "info": info})
+        yield InitDone("init", info["kind"], time.perf_counter() - t, start=start, info=info)
         return start
 
     # ---------------------------------------------------------------- the runs
@@ -250,8 +316,8 @@ class _Matcher:
                                                         isometry=self._init_isometry(),
                                                         probe=self.probe if run_options.seed == o.seed else None)
                 run_start = replace(run_start, alternatives=())
-                yield Phase("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
-                            {"start": run_start, "info": auto})
+                yield InitDone("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
+                               start=run_start, info=auto)
             if run_start.C is not None:
                 run_options = run_options.starting_at(len(run_start.C))  # none of the signs the init fixed is dropped
             if run_start.p2p is None and o.bidirectional:
@@ -259,8 +325,8 @@ class _Matcher:
             if n_runs > 1 or run > 0:
                 alt = ", the automatic init's runner-up" if 1 <= run <= len(start.alternatives) else ""
                 more = "" if run < n_runs else ", the best so far unsure"
-                yield Phase("restart", f"{run + 1}/{n_runs if run < n_runs else self.budget} "
-                                       f"(seed {run_options.seed}{alt}{more})", 0.0, run)
+                yield RunStarted("restart", f"{run + 1}/{n_runs if run < n_runs else self.budget} "
+                                            f"(seed {run_options.seed}{alt}{more})", 0.0, run=run)
             last = None
             for last in iterate(self.sx.evecs, self.sy.evecs, self.sx.evals, self.sy.evals, run_start.p2p, run_options,
                                 C_init=run_start.C, landmarks=self.lm, F_x=self.mesh_x.F, V_y=self.mesh_y.V,
@@ -283,8 +349,8 @@ class _Matcher:
         orientation = self.probe.score(self.mesh_y, maps.xy[self.probe.rows])
         conf = map_confidence(self.mesh_x, self.mesh_y, maps.xy, isometry=self.isometry(), orientation=self.probe)
         detail = "" if score is None else f"pullback residual {score:.4g}, "
-        yield Phase("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}",
-                    time.perf_counter() - t, {"run": run, "score": score, "orientation": orientation, "confidence": conf})
+        yield RunScored("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}",
+                        time.perf_counter() - t, run=run, score=score, orientation=orientation, confidence=conf)
         # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
         # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
         # development pairs), among unsure ones the most confident
@@ -308,10 +374,10 @@ class _Matcher:
                 conf = with_agreement(conf, agreement)
             if self.runs_done > 1:
                 log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, self.runs_done, conf.value)
-                yield Phase("select", f"run {run + 1} of {self.runs_done} kept", 0.0,
-                            {"run": run, "state": last, "maps": maps.both()})
+                yield RunSelected("select", f"run {run + 1} of {self.runs_done} kept", 0.0, run=run, state=last,
+                                  maps=maps.both())
             elif not self.options.polish:
-                yield Phase("maps", "of the only run", 0.0, maps.both() if self.inverse else (maps.xy, None))
+                yield self._maps_ready("of the only run", 0.0, maps)
         return maps, conf, agreement, last
 
     def polish(self, maps, conf, last):
@@ -319,10 +385,10 @@ class _Matcher:
         if o.polish and last is not None:
             t = time.perf_counter()
             p_xy, p_yx = maps.both() if maps is not None else last.maps()
-            yield Phase("maps", "from the last C", time.perf_counter() - t, (p_xy, p_yx))
+            yield MapsReady("maps", "from the last C", time.perf_counter() - t, p2p_xy=p_xy, p2p_yx=p_yx)
             for r in bijective_refine_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, self.sy.mass, p_xy, p_yx,
                                            k=last.k, iters=o.polish, search=o.dense_nn, anchors=self.anchors):
-                yield Phase("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, r)
+                yield PolishStep("polish", f"{r.iteration}/{r.n_iterations}", r.seconds, state=r)
                 maps = _RunMaps(None, (r.p2p_xy, r.p2p_yx))
             conf = None  # the polished map is another map (its agreement with the other runs stands)
         return maps, conf, last
@@ -333,7 +399,7 @@ class _Matcher:
         t = time.perf_counter()
         if maps is None:
             maps = _RunMaps(last)
-            yield Phase("maps", "from the last C", 0.0, maps.both() if self.inverse else (maps.xy, None))
+            yield self._maps_ready("from the last C", 0.0, maps)
             t = time.perf_counter()
         if conf is None:
             conf = map_confidence(self.mesh_x, self.mesh_y, maps.xy, isometry=self.isometry(), orientation=self.probe)
@@ -341,7 +407,11 @@ class _Matcher:
                 conf = with_agreement(conf, agreement)
         if conf.low:
             log.info("%s", conf.line())  # front ends show it (the CLI's last line, the studio's status)
-        yield Phase("confidence", conf.line(), time.perf_counter() - t, conf)
+        yield ConfidenceReady("confidence", conf.line(), time.perf_counter() - t, confidence=conf)
+
+    def _maps_ready(self, detail, seconds, maps: "_RunMaps") -> MapsReady:
+        p_xy, p_yx = maps.both() if self.inverse else (maps.xy, None)
+        return MapsReady("maps", detail, seconds, p2p_xy=p_xy, p2p_yx=p_yx)
 
 
 class _RunMaps:
@@ -419,39 +489,38 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     conf = None
     for ev in match_iter(mesh_x, mesh_y, options, inverse=inverse, **kwargs):
         if isinstance(ev, Phase):
-            if ev.name == "anchors":
-                check = ev.payload["check"]
+            if isinstance(ev, AnchorsReady):
+                check = ev.check
                 landmark_info = {"count": len(check.misfit), "misfit": [round(float(m), 5) for m in check.misfit],
                                  "inconsistent": [int(r) for r in check.suspect.nonzero()[0]],
                                  "messages": check.messages()}
                 timings["anchors"] = ev.seconds
-            elif ev.name == "spectrum":
-                timings["spectrum_source" if ev.detail.startswith("source") else "spectrum_target"] = ev.seconds
-            elif ev.name == "init":
+            elif isinstance(ev, SpectrumReady):
+                timings[f"spectrum_{ev.side}"] = ev.seconds
+            elif isinstance(ev, InitDone) and ev.name == "init":
                 timings["init"] = ev.seconds
-                info = ev.payload["info"]
-            elif ev.name == "restart":
-                run = ev.payload
-            elif ev.name == "candidate":
-                info.setdefault("restarts", []).append({"run": ev.payload["run"], "seed": options.seed + ev.payload["run"],
-                                                        "pullback_residual": ev.payload["score"],
-                                                        "orientation": ev.payload["orientation"],
-                                                        "confidence": ev.payload["confidence"].value})
-            elif ev.name == "confidence":
-                conf = ev.payload
+                info = ev.info
+            elif isinstance(ev, RunStarted):
+                run = ev.run
+            elif isinstance(ev, RunScored):
+                info.setdefault("restarts", []).append({"run": ev.run, "seed": options.seed + ev.run,
+                                                        "pullback_residual": ev.score, "orientation": ev.orientation,
+                                                        "confidence": ev.confidence.value})
+            elif isinstance(ev, ConfidenceReady):
+                conf = ev.confidence
                 timings["confidence"] = ev.seconds
-            elif ev.name == "select":
-                state, polished = ev.payload["state"], ev.payload["maps"]
-                info["kept_run"] = ev.payload["run"]
-            elif ev.name == "maps":
+            elif isinstance(ev, RunSelected):
+                state, polished = ev.state, ev.maps
+                info["kept_run"] = ev.run
+            elif isinstance(ev, MapsReady):
                 timings["final_map"] = ev.seconds
-                polished = ev.payload
-            elif ev.name == "polish":
+                polished = (ev.p2p_xy, ev.p2p_yx)
+            elif isinstance(ev, PolishStep):
                 timings["polish"] = timings.get("polish", 0.0) + ev.seconds
-                polished = (ev.payload.p2p_xy, ev.payload.p2p_yx)
-            if ev.name in ("spectrum", "anchors", "init"):
+                polished = (ev.state.p2p_xy, ev.state.p2p_yx)
+            if isinstance(ev, (SpectrumReady, AnchorsReady)) or ev.name == "init":
                 t_it = time.perf_counter()
-            elif ev.name in ("select", "maps", "polish") and t_end is None:
+            elif isinstance(ev, (RunSelected, MapsReady, PolishStep)) and t_end is None:
                 t_end = time.perf_counter() - ev.seconds  # the iterations (and the scoring of restarts) ended here
         else:
             state = ev

@@ -97,7 +97,7 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
         monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(next(calls), {"isometry": 1.0, "orientation": 1.0}))
         events = list(P.match_iter(X, Y, o, init=init, cache=False, parallel=False))
         names = [e.name for e in events if isinstance(e, P.Phase)]
-        return names, events[-1].payload
+        return names, events[-1].confidence
 
     names, conf = runs("auto", [0.9])
     assert names.count("candidate") == 1 and "select" not in names and not conf.low
@@ -131,5 +131,5 @@ def test_two_confident_runs_that_disagree_are_low(demo, monkeypatch):
     o = replace(PRESETS["default"], k=30, iters=2, samples=300, k_start=10)  # max_runs 3: the runner-up is run
     events = list(P.match_iter(X, Y, o, cache=False, parallel=False))
     names = [e.name for e in events if isinstance(e, P.Phase)]
-    conf = events[-1].payload
+    conf = events[-1].confidence
     assert names.count("candidate") == 2 and conf.low and conf.parts["agreement"] < 0.5, conf

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from icskm_core.icskm import Options
-from icskm_core.pipeline import Phase, match, match_iter
+from icskm_core.pipeline import Phase, RunScored, RunSelected, match, match_iter
 from icskm_core.refine import bijective_refine, bijective_refine_iter, pullback_C, pullback_residual
 from icskm_core.spectrum import compute_spectrum
 
@@ -70,7 +70,7 @@ def test_match_polishes_when_asked(pair):
     assert names == ["anchors", "init", "maps", "polish", "polish", "confidence"]
     res = match(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy))
     assert "polish" in res.timings and res.timings["polish"] > 0
-    last = events[-2].payload
+    last = events[-2].state
     np.testing.assert_array_equal(res.p2p_xy, last.p2p_xy)
     np.testing.assert_array_equal(res.p2p_yx, last.p2p_yx)
     plain = match(X, Y, Options(k=30, iters=8, samples=300, k_start=6, beta=1.0), landmarks=lm, init="landmarks", spectra=(sx, sy))
@@ -104,9 +104,10 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
     # the landmarks' start first, then fresh automatic inits (the landmarks still in every sample)
     assert names == (["anchors", "init", "restart", "candidate"] + ["reinit", "restart", "candidate"] * 2
                      + ["select", "confidence"])
-    cands = [e.payload for e in events if isinstance(e, Phase) and e.name == "candidate"]
+    cands = [{"run": e.run, "score": e.score, "orientation": e.orientation, "confidence": e.confidence}
+             for e in events if isinstance(e, RunScored)]
     scores = [c["score"] for c in cands]
-    kept = next(e.payload["run"] for e in events if isinstance(e, Phase) and e.name == "select")
+    kept = next(e.run for e in events if isinstance(e, RunSelected))
     # confident first, then orientation (a bent blob: every run keeps it), then the lowest residual
     assert all(not c["confidence"].low and c["orientation"] > 0.5 for c in cands) and scores[kept] == min(scores)
     res = match(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy))
@@ -140,7 +141,7 @@ def test_automatic_restarts_use_the_runner_ups_then_fresh_inits(pair):
     o = Options(k=30, iters=4, samples=150, k_start=6, beta=1.0, restarts=3)
     events = list(match_iter(X, Y, o, init="auto", spectra=(sx, sy)))
     init = next(e for e in events if isinstance(e, Phase) and e.name == "init")
-    n_alt = len(init.payload["start"].alternatives)
+    n_alt = len(init.start.alternatives)
     reinits = [e for e in events if isinstance(e, Phase) and e.name == "reinit"]
     assert len(reinits) == max(0, 2 - n_alt)
     assert [e.detail.split("seed ")[1].rstrip(")") for e in reinits] == [str(r) for r in range(1 + n_alt, 3)]

@@ -115,6 +115,7 @@ class Session:
     repick: bool = False  # the next pick moves the selected landmark instead of adding one
     autosave_path: Path | None = None
     dirty: bool = False
+    _shown: int = -1  # the frame shown (the replay)
     _undo: list = field(default_factory=list, repr=False)
     _redo: list = field(default_factory=list, repr=False)
     _subs: list = field(default_factory=list, repr=False)
@@ -146,6 +147,10 @@ class Session:
         if side == "source":
             self.symmetry = None
             self.texture_uv = None
+            if mesh.uv is not None:  # the file's own texture coordinates (OBJ vt) are what its author meant
+                self.texture = Texture(self.texture.image, "file")
+            elif self.texture.uv == "file":
+                self.texture = Texture(self.texture.image, "cylinder")
         self.truth_map = None
         self.truth_by_order = same_triangulation(self.source, self.target)
         self._set_landmarks(Landmarks(), undoable=False)
@@ -207,15 +212,14 @@ class Session:
 
     def set_report(self, **kw) -> None:
         """What the last run reported: ``confidence=``, ``landmark_check=``, ``evaluation=``."""
-        for k, v in kw.items():
-            if k not in ("confidence", "landmark_check", "evaluation"):
-                raise ValueError(k)
-            setattr(self, k, v)
+        for k in set(kw) - {"confidence", "landmark_check", "evaluation"}:
+            raise ValueError(k)
+        self.__dict__.update(kw)
         self._emit("run")
 
     def suspect_landmarks(self) -> dict:
-        """Rows the last run's consistency check found at odds with the others: {row: message}.
-        Only while the landmarks are the ones checked (an edit makes the check stale)."""
+        """{row: message} of the pairs the last run's check found at odds with the others, while the landmarks
+        are the ones checked (an edit makes the check stale)."""
         if self.landmark_check is None:
             return {}
         pairs, check = self.landmark_check
@@ -369,8 +373,6 @@ class Session:
     def history(self) -> list:
         return [(f.iteration, f.distortion) for f in self.frames]
 
-    _shown: int = -1
-
     def shown_frame(self) -> Frame | None:
         if not self.frames or self._shown < 0:
             return None
@@ -383,12 +385,9 @@ class Session:
         return None if f is None else f.quality
 
     def error_per_target_vertex(self) -> np.ndarray | None:
-        """The shown iteration's error of each target vertex y: the geodesic
-        distance on the source from its image to its true match (``truth()``),
-        divided by sqrt(area).  It is the largest of two lower
-        bounds (Euclidean, and through 256 anchors:
-        :class:`icskm_core.geodesic.AnchorBound`), computed by the worker.
-        None without ground truth."""
+        """The shown iteration's error at each target vertex y: the geodesic distance on the source from its
+        image to its true match (``truth()``) / sqrt(area), the larger of two lower bounds (Euclidean, and
+        through 256 anchors: :class:`icskm_core.geodesic.AnchorBound`), computed by the engine; or None."""
         f = self.shown_frame()
         return None if f is None or not self.ground_truth_known() else f.error
 

@@ -426,6 +426,9 @@ def main() -> None:
     import report_generalisation
 
     report_generalisation.write(bench)  # the block on generalisation, confidence and landmarks
+    import report_views
+
+    report_views.write(bench)  # the block on the quality map, textures and latency with textures
 
 
 if __name__ == "__main__":

@@ -152,3 +152,19 @@ def test_a_crash_is_told_from_a_clean_exit(tmp_path):
 def test_demo_assets_exist():
     for p in demo_paths():
         assert p.exists()
+
+
+def test_a_source_with_texture_coordinates_uses_them(tmp_path):
+    from icskm_core.mesh import read_mesh
+
+    s = demo_session(landmarks=False)
+    assert s.texture.uv == "cylinder"
+    V, F = np.asarray(s.source.V), np.asarray(s.source.F)
+    lines = [f"v {x} {y} {z}" for x, y, z in V] + [f"vt {x % 1:.4f} {y % 1:.4f}" for x, y, _ in V]
+    lines += [f"f {a + 1}/{a + 1} {b + 1}/{b + 1} {c + 1}/{c + 1}" for a, b, c in F]
+    (tmp_path / "uv.obj").write_text("\n".join(lines) + "\n")
+    assert read_mesh(tmp_path / "uv.obj").uv is not None
+    s.load("source", tmp_path / "uv.obj")
+    assert s.texture.uv == "file"
+    s.load("source", demo_paths()[0])  # no coordinates in this file: back to a projection
+    assert s.texture.uv == "cylinder"

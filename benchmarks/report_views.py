@@ -1,0 +1,106 @@
+"""BENCHMARKS.md's block on the studio's views: the quality map, textures, latency with textures.
+
+Reads ``quality/summary.json`` (``quality_map.py``) and the
+``studio_latency*.json`` files (``studio_latency.py``) under OUT_DIR and
+replaces the block between the markers below in BENCHMARKS.md
+(``make_report.py`` calls it too).
+
+Usage: python benchmarks/report_views.py OUT_DIR
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import ROOT  # noqa: E402
+
+BEGIN, END = "<!-- views: begin (benchmarks/report_views.py) -->", "<!-- views: end -->"
+
+
+def _load(p: Path):
+    return json.loads(p.read_text()) if p.exists() else None
+
+
+def quality_section(q: dict) -> list[str]:
+    L = ["## The quality map (no truth needed) and textures through the maps", "",
+         f"_{q['machine']}; `benchmarks/quality_map.py`, `default` maps (automatic init) of {len(q['pairs'])} TOSCA "
+         "pairs._", "",
+         "A target vertex is *bad* when its geodesic error (the studio's error map) is over "
+         f"{q['threshold']}. The quality map is `distortion.LocalStretch`; its radius was chosen leave one class "
+         "out by the area under the ROC curve of the stretch for bad vertices:", "",
+         "| held-out class | radius chosen on the others | AUC on the held-out class |", "|---|---|---|"]
+    L += [f"| {r['class']} | {r['radius']} | {r['auc']:.3f} |" for r in q["loco"]]
+    L += ["", "Pooled AUC by radius (every class): " + ", ".join(f"{r}: {v:.3f}" for r, v in q["pooled_auc"].items())
+          + f". Shipped: {q['shipped_radius']}.", "",
+          f"Stretch (median / 90th percentile): right vertices {q['stretch_quantiles']['good'][0]:.2f} / "
+          f"{q['stretch_quantiles']['good'][1]:.2f}, bad ones {q['stretch_quantiles']['bad'][0]:.2f} / "
+          f"{q['stretch_quantiles']['bad'][1]:.2f} (the colour bar spans 0-1). It finds tears and jumps of a map; "
+          "a region carried whole to a wrong place (a mirrored limb) stretches only at its border, hence the "
+          "cat's 0.66.", ""]
+    if q.get("torn_cells"):
+        L += ["Torn checker cells (8 x 8, cylindrical coordinates): the share of triangles whose texture "
+              "coordinates span more than one cell, on the source itself and on the target through the map.", "",
+              "| pair | source | target | target vertices over 0.05 |", "|---|---|---|---|"]
+        L += [f"| {r['pair']} | {100 * r['source']:.2f} % | {100 * r['target']:.2f} % | {100 * r['bad_share']:.1f} % |"
+              for r in q["torn_cells"]]
+        L += [""]
+    return L
+
+
+def latency_section(bench: Path) -> list[str]:
+    rows = []
+    for name, what in (("studio_latency", "vertex colours, Run 0.1 s after the window opens"),
+                       ("studio_latency_settle2", "vertex colours, Run 2 s after"),
+                       ("studio_latency_texture_settle2", "checkerboard image, Run 2 s after")):
+        r = _load(bench / f"{name}.json")
+        if r is not None:
+            rows.append(f"| {what} | {r['iterations']} | {r['max_gui_block_ms']:.0f} | {r['max_update_ms']:.0f} | "
+                        f"{r['median_update_ms']:.0f} |")
+    if not rows:
+        return []
+    m = _load(bench / "studio_latency.json") or {}
+    note = ""
+    if m.get("longest_stalls"):
+        st = m["longest_stalls"][0]
+        later = [x["ms"] for x in m["longest_stalls"][1:]]
+        note = (f" In the first row the longest stall ({st['ms']:.0f} ms) is at {st['at_s']:.1f} s, "
+                f"{'with no update inside' if not st['updates_inside'] else 'during an update'}: Run was pressed 0.1 s "
+                "after the window opened, so the window's own first paint (both views) falls inside the measure; "
+                f"the next longest are {', '.join(f'{x:.0f}' for x in later[:3])} ms.")
+    return ["## The studio's latency with textures", "",
+            f"_{m.get('machine', '')}; `benchmarks/studio_latency.py` (david0 -> david12, 52k vertices, `paper` preset, "
+            "Mesa llvmpipe under Xvfb; the run's updates draw david12's 15k-triangle stand-in, as before)._", "",
+            "| target shows | iterations | GUI thread blocked, max (ms) | update, max (ms) | update, median (ms) |",
+            "|---|---|---|---|---|", *rows, "",
+            "Targets: blocked < 100 ms, updates < 50 ms." + note, ""]
+
+
+def block(bench: Path) -> str:
+    L = [BEGIN, ""]
+    q = _load(bench / "quality" / "summary.json")
+    if q:
+        L += quality_section(q)
+    L += latency_section(bench)
+    return "\n".join(L + [END])
+
+
+def write(bench: Path) -> None:
+    path = ROOT / "BENCHMARKS.md"
+    text = path.read_text() if path.exists() else "# Benchmarks\n"
+    new = block(bench)
+    if BEGIN in text and END in text:
+        head, rest = text.split(BEGIN, 1)
+        text = head + new + rest.split(END, 1)[1]
+    else:
+        text = text.rstrip("\n") + "\n\n" + new + "\n"
+    from icskm_core.io import atomic_write_text
+
+    atomic_write_text(path, text)
+    print(f"wrote the views block of {path}")
+
+
+if __name__ == "__main__":
+    write(Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "bench-out"))

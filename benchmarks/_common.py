@@ -92,3 +92,25 @@ def read_rows(path, key) -> dict:
     if not path.exists():
         return {}
     return {key(r): r for r in (json.loads(ln) for ln in path.read_text().splitlines() if ln.strip())}
+
+
+def load_json(p: Path):
+    """A benchmark's JSON output, or None when it was not run."""
+    p = Path(p)
+    return json.loads(p.read_text()) if p.exists() else None
+
+
+def replace_block(begin: str, end: str, block: str, what: str) -> None:
+    """Put ``block`` (which starts with ``begin`` and ends with ``end``) into BENCHMARKS.md in place of the
+    one there, or at its end; atomic."""
+    from icskm_core.io import atomic_write_text
+
+    path = ROOT / "BENCHMARKS.md"
+    text = path.read_text() if path.exists() else "# Benchmarks\n"
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        text = head + block + rest.split(end, 1)[1]
+    else:
+        text = text.rstrip("\n") + "\n\n" + block + "\n"
+    atomic_write_text(path, text)
+    print(f"wrote the {what} block of {path}")

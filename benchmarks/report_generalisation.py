@@ -11,19 +11,14 @@ Usage: python benchmarks/report_generalisation.py OUT_DIR
 
 from __future__ import annotations
 
-import json
 import shutil
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import ROOT, machine  # noqa: E402
+from _common import ROOT, load_json, machine, replace_block  # noqa: E402
 
 BEGIN, END = "<!-- generalisation: begin (benchmarks/report_generalisation.py) -->", "<!-- generalisation: end -->"
-
-
-def _load(p: Path):
-    return json.loads(p.read_text()) if p.exists() else None
 
 
 def _set_rows(per_set: dict) -> list[str]:
@@ -41,10 +36,10 @@ def _figure(png: Path, docs: Path, name: str, alt: str) -> list[str]:
 
 def confidence_section(bench: Path, docs: Path) -> list[str]:
     L = []
-    base = _load(bench / "confidence" / "summary_default.json")
+    base = load_json(bench / "confidence" / "summary_default.json")
     if base is None:
         return L
-    adapt = _load(bench / "confidence" / "summary_default_max_runs-3.json")
+    adapt = load_json(bench / "confidence" / "summary_default_max_runs-3.json")
     L += ["## Automatic matching on the development pairs and the stress set, with its confidence", "",
           "`icskm match SRC TGT` with no option other than a single run (`max_runs=1`), on the 45 TOSCA and 10 SCAPE "
           "pairs and on the stress set made from one pair per TOSCA class (`benchmarks/stress_set.py`: the target "
@@ -90,8 +85,8 @@ def adapt_seconds(summary) -> float:
 
 def landmark_sections(bench: Path, docs: Path) -> list[str]:
     L = []
-    lc = _load(bench / "landmark_counts" / "summary_tosca_default.json")
-    accurate = _load(bench / "landmark_counts" / "summary_tosca_accurate.json")
+    lc = load_json(bench / "landmark_counts" / "summary_tosca_default.json")
+    accurate = load_json(bench / "landmark_counts" / "summary_tosca_accurate.json")
     if lc is not None:
         from landmark_counts import setting
 
@@ -132,7 +127,7 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
             L.append(f"| {c} | {name((st['weight'], st['width'], st['rule']))} | "
                      + (f"{sc[0]:.1f} / {sc[1]:.1f}" if sc else "") + " |")
         L.append("")
-    chk = _load(bench / "landmark_check.json")
+    chk = load_json(bench / "landmark_check.json")
     if chk is not None:
         L += ["## Landmarks that contradict the others", "",
               "The check of `anchors.inconsistent_landmarks` on the benchmark's own landmarks (`.pid`, 21 or 36 per "
@@ -152,7 +147,7 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
               f"{s['swapped_found']} / {s['swapped']} | {s['mirrored_found']} / {s['mirrored']} |", "",
               "A single landmark moved to its mirror partner changes its distances to the other landmarks little (only "
               "those on one side move): the check finds few of them. It reports; it never changes a map.", ""]
-    loop = _load(bench / "landmark_loop" / "summary.json")
+    loop = load_json(bench / "landmark_loop" / "summary.json")
     if loop is not None:
         L += ["## The studio's loop: add a landmark where the map is worst, run again", "",
               f"`benchmarks/landmark_loop.py`, `{loop['preset']}` preset: the automatic map, then ten times the worst "
@@ -181,18 +176,7 @@ def block(bench: Path) -> str:
 
 
 def write(bench: Path) -> None:
-    path = ROOT / "BENCHMARKS.md"
-    text = path.read_text() if path.exists() else "# Benchmarks\n"
-    new = block(bench)
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + new + rest.split(END, 1)[1]
-    else:
-        text = text.rstrip("\n") + "\n\n" + new + "\n"
-    from icskm_core.io import atomic_write_text
-
-    atomic_write_text(path, text)
-    print(f"wrote the generalisation block of {path}")
+    replace_block(BEGIN, END, block(bench), "generalisation")
 
 
 if __name__ == "__main__":

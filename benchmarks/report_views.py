@@ -10,18 +10,13 @@ Usage: python benchmarks/report_views.py OUT_DIR
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import ROOT  # noqa: E402
+from _common import ROOT, load_json, replace_block  # noqa: E402
 
 BEGIN, END = "<!-- views: begin (benchmarks/report_views.py) -->", "<!-- views: end -->"
-
-
-def _load(p: Path):
-    return json.loads(p.read_text()) if p.exists() else None
 
 
 def quality_section(q: dict) -> list[str]:
@@ -55,13 +50,13 @@ def latency_section(bench: Path) -> list[str]:
     for name, what in (("studio_latency", "vertex colours, Run 0.1 s after the window opens"),
                        ("studio_latency_settle2", "vertex colours, Run 2 s after"),
                        ("studio_latency_texture_settle2", "checkerboard image, Run 2 s after")):
-        r = _load(bench / f"{name}.json")
+        r = load_json(bench / f"{name}.json")
         if r is not None:
             rows.append(f"| {what} | {r['iterations']} | {r['max_gui_block_ms']:.0f} | {r['max_update_ms']:.0f} | "
                         f"{r['median_update_ms']:.0f} |")
     if not rows:
         return []
-    m = _load(bench / "studio_latency.json") or {}
+    m = load_json(bench / "studio_latency.json") or {}
     note = ""
     if m.get("longest_stalls"):
         st = m["longest_stalls"][0]
@@ -80,7 +75,7 @@ def latency_section(bench: Path) -> list[str]:
 
 def block(bench: Path) -> str:
     L = [BEGIN, ""]
-    q = _load(bench / "quality" / "summary.json")
+    q = load_json(bench / "quality" / "summary.json")
     if q:
         L += quality_section(q)
     L += latency_section(bench)
@@ -88,18 +83,7 @@ def block(bench: Path) -> str:
 
 
 def write(bench: Path) -> None:
-    path = ROOT / "BENCHMARKS.md"
-    text = path.read_text() if path.exists() else "# Benchmarks\n"
-    new = block(bench)
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + new + rest.split(END, 1)[1]
-    else:
-        text = text.rstrip("\n") + "\n\n" + new + "\n"
-    from icskm_core.io import atomic_write_text
-
-    atomic_write_text(path, text)
-    print(f"wrote the views block of {path}")
+    replace_block(BEGIN, END, block(bench), "views")
 
 
 if __name__ == "__main__":

@@ -29,3 +29,28 @@ def window(qtbot):
     qtbot.waitExposed(w)
     yield w
     w.close()
+
+
+@pytest.fixture
+def large_window(qtbot, tmp_path):
+    """A window on two meshes over app.lod.LOD_MIN_TRIANGLES (81,920 triangles each): they get stand-ins."""
+    from app.lod import LOD_MIN_TRIANGLES
+    from app.model import Session
+    from app.window import StudioWindow
+    from icskm_core.mesh import write_off
+    from icskm_core.shapes import bend, icosphere
+
+    V, F = icosphere(6)
+    assert len(F) >= LOD_MIN_TRIANGLES
+    write_off(tmp_path / "a.off", V, F)
+    write_off(tmp_path / "b.off", bend(V, 0.5), F)
+    s = Session()
+    s.load("source", tmp_path / "a.off")
+    s.load("target", tmp_path / "b.off")
+    w = StudioWindow(s)
+    w.quiet_dialogs = True
+    qtbot.addWidget(w)
+    w.show()
+    qtbot.waitExposed(w)
+    yield w
+    w.close()

@@ -380,24 +380,11 @@ def test_scripted_mode_exit_codes(tmp_path):
     assert p.returncode == 2 and "icskm-studio: error:" in p.stderr
 
 
-def test_large_meshes_turn_as_coarse_stand_ins(qtbot, tmp_path, monkeypatch):
+def test_large_meshes_turn_as_coarse_stand_ins(large_window, monkeypatch):
     """Meshes over app.lod.LOD_MIN_TRIANGLES are drawn as a clustered copy while a camera moves."""
-    from app.lod import LOD_MIN_TRIANGLES
-    from icskm_core.mesh import write_off
-    from icskm_core.shapes import bend, icosphere
-
-    V, F = icosphere(6)  # 81,920 triangles
-    assert len(F) >= LOD_MIN_TRIANGLES
-    write_off(tmp_path / "a.off", V, F)
-    write_off(tmp_path / "b.off", bend(V, 0.5), F)
-    s = Session()
-    s.load("source", tmp_path / "a.off")
-    s.load("target", tmp_path / "b.off")
-    w = StudioWindow(s)
-    w.quiet_dialogs = True
-    qtbot.addWidget(w)
-    w.show()
-    qtbot.waitExposed(w)
+    w = large_window
+    s = w.session
+    V, F = s.source.V, s.source.F
     px = w.views.proxies["target"]
     assert 5_000 < px.n_triangles < len(F) // 2
     # a new map: the stand-in takes the colours of its nearest full vertices

@@ -186,25 +186,14 @@ def test_scripted_mode_textures_views_and_sessions(tmp_path):
     assert r.returncode == 2 and r.stderr.count("icskm-studio: error:") == 1 and "no such file" in r.stderr
 
 
-def test_a_textured_run_on_a_large_mesh_comes_back_textured(qtbot, tmp_path, monkeypatch):
+def test_a_textured_run_on_a_large_mesh_comes_back_textured(large_window, monkeypatch):
     """While a run draws the target's stand-in, the image's colours go to the stand-in; when the run ends
     the full textured mesh shows the last map."""
     import app.views
-    from app.model import Session
-    from icskm_core.mesh import write_off
-    from icskm_core.shapes import bend, icosphere
 
-    V, F = icosphere(6)  # over LOD_MIN_TRIANGLES: a stand-in
-    write_off(tmp_path / "a.off", V, F)
-    write_off(tmp_path / "b.off", bend(V, 0.5), F)
-    s = Session()
-    s.load("source", tmp_path / "a.off")
-    s.load("target", tmp_path / "b.off")
-    w = StudioWindow(s)
-    w.quiet_dialogs = True
-    qtbot.addWidget(w)
-    w.show()
-    qtbot.waitExposed(w)
+    w = large_window
+    s = w.session
+    V = s.source.V
     assert w.set_texture("checker", "sphere")
     monkeypatch.setattr(app.views, "RUN_FRAME_BUDGET", 0.0)  # every full frame is too slow: the stand-in
     w.views.run_lod(True)
@@ -217,4 +206,3 @@ def test_a_textured_run_on_a_large_mesh_comes_back_textured(qtbot, tmp_path, mon
     assert a["image"].GetVisibility() and not a["texture"].GetVisibility() and not px.actors["texture"].GetVisibility()
     np.testing.assert_allclose(np.asarray(w.views.poly("target", "image").active_texture_coordinates).reshape(-1, 3, 2),
                                w.views.target_corner_uv())
-    w.close()

@@ -18,15 +18,21 @@ def demo_session(landmarks: bool = True, autosave=None):
     return s
 
 
-@pytest.fixture
-def window(qtbot):
+def shown_window(qtbot, session):
+    """A studio window on ``session``, shown and exposed, dialogs off."""
     from app.window import StudioWindow
 
-    w = StudioWindow(demo_session())
+    w = StudioWindow(session)
     w.quiet_dialogs = True
     qtbot.addWidget(w)
     w.show()
     qtbot.waitExposed(w)
+    return w
+
+
+@pytest.fixture
+def window(qtbot):
+    w = shown_window(qtbot, demo_session())
     yield w
     w.close()
 
@@ -36,7 +42,6 @@ def large_window(qtbot, tmp_path):
     """A window on two meshes over app.lod.LOD_MIN_TRIANGLES (81,920 triangles each): they get stand-ins."""
     from app.lod import LOD_MIN_TRIANGLES
     from app.model import Session
-    from app.window import StudioWindow
     from icskm_core.mesh import write_off
     from icskm_core.shapes import bend, icosphere
 
@@ -47,10 +52,6 @@ def large_window(qtbot, tmp_path):
     s = Session()
     s.load("source", tmp_path / "a.off")
     s.load("target", tmp_path / "b.off")
-    w = StudioWindow(s)
-    w.quiet_dialogs = True
-    qtbot.addWidget(w)
-    w.show()
-    qtbot.waitExposed(w)
+    w = shown_window(qtbot, s)
     yield w
     w.close()

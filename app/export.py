@@ -43,7 +43,7 @@ def export_frames(session, views, folder) -> int:
     folder = Path(folder)
     _writable(folder)
     names = []
-    shown = session._shown
+    shown = session.shown_index
     try:
         for i, f in enumerate(session.frames):
             session.show_frame(i)

@@ -21,76 +21,11 @@ import numpy as np
 from icskm_core import PRESETS, Options, read_mesh
 from icskm_core.errors import InputError, LandmarkError
 
+from .state import COLOUR_MODES, Frame, Landmarks, Texture, same_triangulation
+
 log = logging.getLogger(__name__)
 
 ASSETS = Path(__file__).resolve().parents[1] / "assets"
-
-
-@dataclass(frozen=True)
-class Landmarks:
-    """An immutable landmark state: vertex picks per side and pair names.
-
-    ``source[i]`` pairs with ``target[i]``; the longer list holds picks still
-    waiting for their partner.
-    """
-
-    source: tuple = ()
-    target: tuple = ()
-    names: tuple = ()
-
-    @property
-    def n_pairs(self) -> int:
-        return min(len(self.source), len(self.target))
-
-    def pairs(self) -> np.ndarray:
-        n = self.n_pairs
-        return np.array([self.source[:n], self.target[:n]], np.int64).T.reshape(-1, 2)
-
-    def name(self, i: int) -> str:
-        return self.names[i] if i < len(self.names) and self.names[i] else f"#{i + 1}"
-
-    def on(self, side: str) -> tuple:
-        """The picks on one side ("source" or "target")."""
-        return self.source if side == "source" else self.target
-
-
-@dataclass
-class Frame:
-    """One stored iteration of a run (for the replay slider)."""
-
-    iteration: int
-    distortion: float
-    p2p_xy: np.ndarray
-    p2p_yx: np.ndarray
-    elapsed: float
-    quality: np.ndarray | None = None  # per target vertex: the map's local stretch (no truth needed)
-    error: np.ndarray | None = None  # per target vertex: geodesic error (a lower bound), when the truth is known
-
-
-#: how the target is coloured: the source's texture carried across, the map's local stretch (no truth
-#: needed), the error against a known truth, or the source's self-map (symmetry)
-COLOUR_MODES = ("texture", "quality", "error", "symmetry")
-
-
-@dataclass(frozen=True)
-class Texture:
-    """What the texture view carries: ``image`` is ``"colours"`` (the file's vertex colours, else a
-    colour ramp), ``"checker"``, ``"uvgrid"`` or an image file; ``uv`` where the source's texture
-    coordinates come from (:data:`icskm_core.texture.PROJECTIONS`)."""
-
-    image: str = "colours"
-    uv: str = "cylinder"
-
-    @property
-    def is_image(self) -> bool:
-        return self.image != "colours"
-
-
-def same_triangulation(a, b) -> bool:
-    """The two meshes share vertex count and triangles: their files say vertex i matches vertex i
-    (a benchmark class, a body registration)."""
-    return a is not None and b is not None and a.n_vertices == b.n_vertices and a.F.shape == b.F.shape \
-        and bool(np.array_equal(a.F, b.F))
 
 
 @dataclass
@@ -373,6 +308,11 @@ class Session:
     def history(self) -> list:
         return [(f.iteration, f.distortion) for f in self.frames]
 
+    @property
+    def shown_index(self) -> int:
+        """The index of the frame shown (-1 before a run)."""
+        return self._shown
+
     def shown_frame(self) -> Frame | None:
         if not self.frames or self._shown < 0:
             return None
@@ -394,6 +334,11 @@ class Session:
     def set_symmetry(self, result) -> None:
         self.symmetry = result
         self._emit("symmetry")
+
+    def restored(self) -> None:
+        """Every piece of state was set from a session file (app.sessions): the views redraw it all."""
+        self.dirty = False
+        self._emit("session")
 
 
 def demo_paths() -> tuple[Path, Path, Path]:

@@ -33,7 +33,7 @@ from icskm_core.errors import InputError
 from icskm_core.icskm import Options
 from icskm_core.io import atomic_write_bytes
 
-from .model import COLOUR_MODES, Landmarks, Texture
+from .state import COLOUR_MODES, Landmarks, Texture
 
 log = logging.getLogger(__name__)
 
@@ -154,8 +154,7 @@ class SessionFile:
         session.colour_mode = mode if mode in COLOUR_MODES and mode != "symmetry" else "texture"
         if session.colour_mode == "error" and not session.ground_truth_known():
             session.colour_mode = "quality"
-        session.dirty = False
-        session._emit("session")
+        session.restored()
 
 
 def read_session(path) -> SessionFile:

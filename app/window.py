@@ -25,7 +25,8 @@ from .drag import LandmarkDrag
 from .cameras import CameraRig
 from .dialogs import Dialogs
 from .menus import build_menus
-from .model import Session, Texture
+from .model import Session
+from .state import Texture
 from .panels import LandmarkPanel, RunPanel, ViewPanel
 from .runner import Runner
 from .runs import RunControl

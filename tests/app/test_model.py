@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from app.engine import frame_count, frame_label
-from app.model import Session, Texture, demo_paths, same_triangulation
+from app.model import Session, demo_paths
+from app.state import Texture, same_triangulation
 from app.sessions import read_session, save_session
 from icskm_core import PRESETS
 from icskm_core.errors import InputError, LandmarkError

@@ -330,8 +330,7 @@ def pyfm_zoomout(X, Y, pairs: np.ndarray, *, k: int = 200, k_init: int = 30, ste
     except ImportError:
         raise InputError("pyfm-zoomout needs pyFM: pip install 'icskm-studio[bench]' (PyPI pyfmaps)") from None
     # pyFM's p2p_21 maps mesh2 -> mesh1, so mesh1 = target, mesh2 = source
-    m1 = TriMesh(np.asarray(Y.V), np.asarray(Y.F), area_normalize=True, center=True)
-    m2 = TriMesh(np.asarray(X.V), np.asarray(X.F), area_normalize=True, center=True)
+    m1, m2 = _pyfm_mesh(TriMesh, Y, k), _pyfm_mesh(TriMesh, X, k)
     model = FunctionalMapping(m1, m2)
     lm = np.stack([pairs[:, 1], pairs[:, 0]], 1)
     model.preprocess(n_descr=100, descr_type="WKS", landmarks=lm, subsample_step=5, k_process=k)
@@ -339,6 +338,25 @@ def pyfm_zoomout(X, Y, pairs: np.ndarray, *, k: int = 200, k_init: int = 30, ste
     nit = max(0, (k - k_init) // step)
     FM = model.zoomout_refine(nit=nit, step=step)
     return np.asarray(model.get_p2p(FM=FM), np.int64)
+
+
+_PYFM_MESHES: dict = {}  # this process's pyFM meshes with their spectra, by content: a pair at several counts
+
+
+def _pyfm_mesh(TriMesh, mesh, k: int):
+    """A pyFM TriMesh of ``mesh`` with its Laplacian spectrum (k), computed once per process: pyFM's own
+    eigensolve dominates a ZoomOut run (about 4 minutes a TOSCA pair on the 2-core VM), and the same pair
+    is matched from 3, 5, 10, 20 and 50 landmarks (``benchmarks/landmark_counts.py``)."""
+    import hashlib
+
+    key = (hashlib.sha256(np.ascontiguousarray(mesh.V).tobytes() + np.ascontiguousarray(mesh.F).tobytes()).hexdigest(), k)
+    if key not in _PYFM_MESHES:
+        if len(_PYFM_MESHES) >= 4:
+            _PYFM_MESHES.pop(next(iter(_PYFM_MESHES)))
+        m = TriMesh(np.asarray(mesh.V), np.asarray(mesh.F), area_normalize=True, center=True)
+        m.process(k)
+        _PYFM_MESHES[key] = m
+    return _PYFM_MESHES[key]
 
 
 # ---------------------------------------------------------------- many pairs

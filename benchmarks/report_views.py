@@ -1,7 +1,9 @@
-"""BENCHMARKS.md's block on the studio's views: the quality map, textures, latency with textures.
+"""BENCHMARKS.md's block of this stop: the quality map, textures, latency with textures, and ICSKM against
+pyFM ZoomOut from the same landmarks (the paper's Fig. 3 counts, TOSCA subset and SCAPE).
 
-Reads ``quality/summary.json`` (``quality_map.py``) and the
-``studio_latency*.json`` files (``studio_latency.py``) under OUT_DIR and
+Reads ``quality/summary.json`` (``quality_map.py``), the ``studio_latency*.json``
+files (``studio_latency.py``) and ``landmark_counts/rows_*.jsonl``
+(``landmark_counts.py --pyfm``) under OUT_DIR and
 replaces the block between the markers below in BENCHMARKS.md
 (``make_report.py`` calls it too).
 
@@ -73,12 +75,59 @@ def latency_section(bench: Path) -> list[str]:
             "Targets: blocked < 100 ms, updates < 50 ms." + note, ""]
 
 
+def _shipped(r: dict) -> bool:
+    return (r["method"] == "icskm" and r["preset"] == "default" and r["weight"] == 1.0 and r["width"] == 0.05
+            and r.get("rule", "fixed") == "fixed")
+
+
+def landmark_section(bench: Path) -> list[str]:
+    import json
+
+    L = []
+    for data in ("tosca", "scape"):
+        f = bench / "landmark_counts" / f"rows_{data}.jsonl"
+        if not f.exists():
+            continue
+        rows = [json.loads(x) for x in f.read_text().splitlines() if x.strip()]
+        ours = {(r["source"], r["target"], r["count"]): r["summary"] for r in rows if _shipped(r)}
+        peer = {(r["source"], r["target"], r["count"]): r["summary"] for r in rows if r["method"] == "pyfm-zoomout"}
+        cells = sorted(set(ours) & set(peer), key=lambda c: (c[0], c[1], c[2]))
+        if not cells:
+            continue
+        m = json.loads((bench / "landmark_counts" / f"summary_{data}_default.json").read_text())["machine"] \
+            if (bench / "landmark_counts" / f"summary_{data}_default.json").exists() else ""
+        L += [f"## Landmarks: ICSKM against pyFM ZoomOut from the same landmarks ({data.upper()})", "",
+              f"_{m}; `benchmarks/landmark_counts.py --pyfm`: nested random ground-truth landmarks (the first 3, 5, "
+              "10, 20, 50 of one seeded draw per pair); ICSKM `default` with the shipped landmark features (w 1, "
+              "s 0.05), one run from the landmarks' start; pyFM: WKS with the landmarks, a 30 x 30 map, ZoomOut "
+              "to 200 (`bench.pyfm_zoomout`); % within 0.025 / 0.05, the same evaluator._", "",
+              "| pair | landmarks | ICSKM | pyFM ZoomOut |", "|---|---|---|---|"]
+        for c in cells:
+            a, b = ours[c], peer[c]
+            L.append(f"| {c[0]} -> {c[1]} | {c[2]} | {a['within_0.025']:.1f} / {a['within_0.05']:.1f} | "
+                     f"{b['within_0.025']:.1f} / {b['within_0.05']:.1f} |")
+        ahead = sum(ours[c]["within_0.05"] >= peer[c]["within_0.05"] for c in cells)
+        ahead2 = sum(ours[c]["within_0.025"] >= peer[c]["within_0.025"] for c in cells)
+        pairs = sorted({c[:2] for c in cells})
+        drops = []
+        for p in pairs:
+            seq = [ours[(p[0], p[1], n)]["within_0.05"] for n in (3, 5, 10, 20, 50) if (p[0], p[1], n) in ours]
+            drops.append(max([0.0] + [x - y for x, y in zip(seq, seq[1:])]))
+        at50 = [ours[(p[0], p[1], 50)]["within_0.05"] for p in pairs if (p[0], p[1], 50) in ours]
+        L += ["", f"ICSKM at or ahead of pyFM at 0.05 in {ahead} of {len(cells)} (pair, count) cells, at 0.025 in "
+              f"{ahead2}; the largest fall of ICSKM's % within 0.05 from one count to the next: {max(drops):.1f} points; "
+              f"at 50 landmarks {min(at50):.1f} to {max(at50):.1f} % within 0.05 (the issue's floor is 99 on every "
+              "pair)." if at50 else "", ""]
+    return L
+
+
 def block(bench: Path) -> str:
     L = [BEGIN, ""]
     q = load_json(bench / "quality" / "summary.json")
     if q:
         L += quality_section(q)
     L += latency_section(bench)
+    L += landmark_section(bench)
     return "\n".join(L + [END])
 
 

@@ -91,7 +91,8 @@ def landmark_section(bench: Path) -> list[str]:
         rows = [json.loads(x) for x in f.read_text().splitlines() if x.strip()]
         ours = {(r["source"], r["target"], r["count"]): r["summary"] for r in rows if _shipped(r)}
         peer = {(r["source"], r["target"], r["count"]): r["summary"] for r in rows if r["method"] == "pyfm-zoomout"}
-        cells = sorted(set(ours) & set(peer), key=lambda c: (c[0], c[1], c[2]))
+        both = sorted(set(ours) & set(peer))
+        cells = sorted({c for c in ours if c[:2] in {b[:2] for b in both}} | set(both)) if both else sorted(ours)
         if not cells:
             continue
         m = json.loads((bench / "landmark_counts" / f"summary_{data}_default.json").read_text())["machine"] \
@@ -103,18 +104,18 @@ def landmark_section(bench: Path) -> list[str]:
               "to 200 (`bench.pyfm_zoomout`); % within 0.025 / 0.05, the same evaluator._", "",
               "| pair | landmarks | ICSKM | pyFM ZoomOut |", "|---|---|---|---|"]
         for c in cells:
-            a, b = ours[c], peer[c]
+            a, b = ours[c], peer.get(c)
             L.append(f"| {c[0]} -> {c[1]} | {c[2]} | {a['within_0.025']:.1f} / {a['within_0.05']:.1f} | "
-                     f"{b['within_0.025']:.1f} / {b['within_0.05']:.1f} |")
-        ahead = sum(ours[c]["within_0.05"] >= peer[c]["within_0.05"] for c in cells)
-        ahead2 = sum(ours[c]["within_0.025"] >= peer[c]["within_0.025"] for c in cells)
-        pairs = sorted({c[:2] for c in cells})
+                     + (f"{b['within_0.025']:.1f} / {b['within_0.05']:.1f} |" if b else "not run |"))
+        ahead = sum(ours[c]["within_0.05"] >= peer[c]["within_0.05"] for c in both)
+        ahead2 = sum(ours[c]["within_0.025"] >= peer[c]["within_0.025"] for c in both)
+        pairs = sorted({c[:2] for c in ours})
         drops = []
         for p in pairs:
             seq = [ours[(p[0], p[1], n)]["within_0.05"] for n in (3, 5, 10, 20, 50) if (p[0], p[1], n) in ours]
             drops.append(max([0.0] + [x - y for x, y in zip(seq, seq[1:])]))
         at50 = [ours[(p[0], p[1], 50)]["within_0.05"] for p in pairs if (p[0], p[1], 50) in ours]
-        L += ["", f"ICSKM at or ahead of pyFM at 0.05 in {ahead} of {len(cells)} (pair, count) cells, at 0.025 in "
+        L += ["", f"ICSKM at or ahead of pyFM at 0.05 in {ahead} of {len(both)} (pair, count) cells, at 0.025 in "
               f"{ahead2}; the largest fall of ICSKM's % within 0.05 from one count to the next: {max(drops):.1f} points; "
               f"at 50 landmarks {min(at50):.1f} to {max(at50):.1f} % within 0.05 (the issue's floor is 99 on every "
               "pair)." if at50 else "", ""]

@@ -99,12 +99,15 @@ class Session:
     # ------------------------------------------------------------ truth and views
     def ground_truth_known(self) -> bool:
         """A truth to measure the map against: a ground-truth map file, or vertex order (the user's
-        word, on by default when both files have the same triangles: :func:`same_triangulation`)."""
-        return self.truth() is not None
+        word, on by default when both files have the same triangles: :func:`same_triangulation`).
+        Cheap: asked on every frame and panel refresh; :meth:`truth` builds the arrays."""
+        if self.source is None or self.target is None:
+            return False
+        return self.truth_map is not None or (self.truth_by_order and self.source.n_vertices == self.target.n_vertices)
 
     def truth(self) -> tuple[np.ndarray, np.ndarray] | None:
         """``(truth_xy, truth_yx)``: the true match of every source vertex and of every target vertex."""
-        if self.source is None or self.target is None:
+        if not self.ground_truth_known():
             return None
         if self.truth_map is not None:
             from scipy.spatial import cKDTree
@@ -112,10 +115,8 @@ class Session:
             xy = self.truth_map
             yx = cKDTree(np.asarray(self.target.V)[xy]).query(np.asarray(self.target.V))[1]  # nearest true image
             return xy, np.asarray(yx, np.int64)
-        if self.truth_by_order and self.source.n_vertices == self.target.n_vertices:
-            ident = np.arange(self.source.n_vertices)
-            return ident, ident
-        return None
+        ident = np.arange(self.source.n_vertices)
+        return ident, ident
 
     def set_truth_by_order(self, on: bool) -> None:
         self.truth_by_order = bool(on)

@@ -94,6 +94,21 @@ def read_rows(path, key) -> dict:
     return {key(r): r for r in (json.loads(ln) for ln in path.read_text().splitlines() if ln.strip())}
 
 
+def run_rows(fn, todo: list, jobs: int, rows_file, done: dict, key, line) -> None:
+    """Run ``fn`` on every task of ``todo`` in ``jobs`` processes; each row is appended to ``rows_file`` as it
+    finishes (so a re-run resumes), stored in ``done`` by ``key(row)`` and reported on stderr as ``line(row)``."""
+    import sys
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(jobs) as pool, open(rows_file, "a") as f:
+        for i, fut in enumerate(as_completed([pool.submit(fn, t) for t in todo]), 1):
+            r = fut.result()
+            done[key(r)] = r
+            f.write(json.dumps(r) + "\n")
+            f.flush()
+            print(f"[{i}/{len(todo)}] {line(r)}", file=sys.stderr)
+
+
 def load_json(p: Path):
     """A benchmark's JSON output, or None when it was not run."""
     p = Path(p)

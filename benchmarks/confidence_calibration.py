@@ -26,12 +26,11 @@ import json
 import re
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, read_rows, write_json  # noqa: E402
+from _common import data_dir, machine, read_rows, run_rows, write_json  # noqa: E402
 
 RIGHT = 80.0  # % within 0.05 for a map to count as right
 THRESHOLDS = tuple(round(0.3 + 0.05 * i, 2) for i in range(11))
@@ -196,14 +195,9 @@ def main() -> None:
                 done[r["key"]] = dict(r, overrides=overrides, label=label, reused_from=a.reuse_confident)
     todo = [t for t in tasks if t["key"] not in done]
     print(f"{len(tasks)} pairs, {len(todo)} to run", file=sys.stderr)
-    with ProcessPoolExecutor(a.jobs) as pool, open(rows_file, "a") as f:
-        for i, fut in enumerate(as_completed([pool.submit(run_one, t) for t in todo]), 1):
-            r = fut.result()
-            done[r["key"]] = r
-            f.write(json.dumps(r) + "\n")
-            f.flush()
-            print(f"[{i}/{len(todo)}] {r['key']}: {r['summary']['within_0.05']:.1f} % within 0.05, confidence "
-                  f"{r['confidence']['value']:.2f} ({r['seconds']:.0f}s)", file=sys.stderr)
+    run_rows(run_one, todo, a.jobs, rows_file, done, lambda r: r["key"],
+             lambda r: f"{r['key']}: {r['summary']['within_0.05']:.1f} % within 0.05, confidence "
+                       f"{r['confidence']['value']:.2f} ({r['seconds']:.0f}s)")
     rows = [done[t["key"]] for t in tasks]
     result = analyse(rows)
     write_json(folder / f"summary_{label}.json", {"machine": machine(), "label": label, **result, "rows": rows})

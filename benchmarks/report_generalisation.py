@@ -63,8 +63,9 @@ def confidence_section(bench: Path, docs: Path) -> list[str]:
                  "confidence against % within 0.05, one point per pair, single runs") + [""]
     if adapt is not None:
         t2 = adapt["loco_total"]
-        L += ["With the `default` preset as shipped (`max_runs=3`: the automatic init's runner-up starts are always run "
-              "and their agreement is part of the confidence; more runs while the best is unsure), every pair run "
+        L += ["With the `default` preset as shipped before this stop (`max_runs=3`: the automatic init's runner-up "
+              "starts are always run and their agreement is part of the confidence; more runs while the best is below "
+              "LOW), every pair run "
               f"again: area under the ROC curve {adapt['auc']['confidence']:.3f}; leave one class out (LOW "
               f"{sorted({v['low'] for v in adapt['loco'].values()})}), {t2['right_flagged']} of {t2['right']} right maps "
               f"flagged and {t2['wrong_silent']} of {t2['wrong']} wrong maps not flagged. Median {adapt_seconds(adapt):.0f} s "
@@ -74,6 +75,88 @@ def confidence_section(bench: Path, docs: Path) -> list[str]:
         L += [""] + _figure(bench / "confidence" / "confidence_default_max_runs-3.png", docs,
                             "confidence_calibration_shipped.png", "the same with the preset as shipped")
         L.append("")
+    return L
+
+
+def effort_section(bench: Path) -> list[str]:
+    """When another run pays: ``effort_policy.py``'s replay of every run of every pair."""
+    e = load_json(bench / "effort" / "summary_default_runs-3.json")
+    if e is None:
+        return []
+    from icskm_core.confidence import UNSURE
+
+    eng, conf = e["engine"], e["confidence"]
+    n = len(e["rows"])
+    L = ["## Adaptive effort: when another run pays for its time", "",
+         f"Every pair above but the `moved` variant ({n} pairs) matched with `default`'s three runs all made "
+         "(`benchmarks/effort_policy.py`): the same starts and seeds an adaptive match makes, in the same order, each "
+         "run scored against the truth. A rule *unsure = u* makes another run while the best run's confidence is "
+         "below u (the init's runner-up starts always run) and keeps the run the engine's ranking keeps (confident "
+         "first, then orientation, then the lowest pullback residual); replayed on the stored runs, it gives exactly "
+         "the map an adaptive match would return. u = 0.7 is the rule shipped before (more runs only when flagged). "
+         "Pooled over the pairs, runs made per pair and one process's seconds per pair:", "",
+         "| unsure | 0.025 | 0.05 | wrong (< 80 % within 0.05) | runs per pair | seconds per pair |", "|---|---|---|---|---|---|"]
+    for u, v in eng["per_threshold"].items():
+        L.append(f"| {u} | {v['within_0.025']:.2f} | {v['within_0.05']:.2f} | {v['wrong']} | {v['runs']:.2f} | "
+                 f"{v['seconds']:.1f} |")
+    L += ["", f"Leave one class out (each class scored with the smallest u whose mean % within 0.05 on the *other* "
+          f"classes is within {e['slack']} point of their best u; shipped: `UNSURE` = {UNSURE}):", "",
+          "| class | pairs | u chosen on the others | 0.025 / 0.05 | wrong | runs | before (u = 0.7): 0.025 / 0.05, wrong, runs |",
+          "|---|---|---|---|---|---|---|"]
+    for c, v in eng["loco"].items():
+        b = v["shipped_before"]
+        L.append(f"| {c} | {v['pairs']} | {v['unsure']} | {v['within_0.025']:.1f} / {v['within_0.05']:.1f} | {v['wrong']} | "
+                 f"{v['runs']:.2f} | {b['within_0.025']:.1f} / {b['within_0.05']:.1f}, {b['wrong']}, {b['runs']:.2f} |")
+    u0, u1 = "0.7", str(e["engine"]["chosen_on_all"])
+    L += ["", f"Per set, u = 0.7 -> u = {u1} (% within 0.025 / 0.05, runs per pair):", "",
+          "| set | pairs | u = 0.7 | u = " + u1 + " |", "|---|---|---|---|"]
+    for name, v in eng["per_set"].items():
+        a, b = v[u0], v[u1]
+        pairs = sum(r["set"] == name for r in e["rows"])
+        L.append(f"| {name} | {pairs} | {a['within_0.025']:.1f} / {a['within_0.05']:.1f}, {a['runs']:.2f} | "
+                 f"{b['within_0.025']:.1f} / {b['within_0.05']:.1f}, {b['runs']:.2f} |")
+    c07, c08 = conf["per_threshold"]["0.7"], conf["per_threshold"]["0.8"]
+    L += ["", "Which run to keep: ranking confident runs by confidence instead of by pullback residual scores "
+          f"{c07['within_0.05']:.2f} / {c08['within_0.05']:.2f} % within 0.05 at u = 0.7 / 0.8 (residual: "
+          f"{eng['per_threshold']['0.7']['within_0.05']:.2f} / {eng['per_threshold']['0.8']['within_0.05']:.2f}). Per set "
+          f"at u = {u1} (residual -> confidence): " + ", ".join(
+              f"{name} {v[u1]['within_0.05']:.2f} -> {conf['per_set'][name][u1]['within_0.05']:.2f}"
+              for name, v in eng["per_set"].items()) + ". The gain is SCAPE's, where a body turned front to back has the "
+          "lower residual; elsewhere the two rules are within a fraction of a point. Chosen on the other classes, SCAPE "
+          "would be ranked by the residual (the joint leave-one-class-out choice of rule and u gives SCAPE the residual), "
+          "so the change is not supported by the classes it would have to generalise from, and the engine keeps the "
+          "residual. "
+          "The final confidence of an adaptive match (with the agreement of its runner-up runs) is not replayed: the "
+          "flags above are the single-run and before-this-stop figures.", ""]
+    return L
+
+
+def _effort_tosca(bench: Path) -> str:
+    e = load_json(bench / "effort" / "summary_default_runs-3.json")
+    if e is None:
+        return ""
+    from icskm_core.confidence import UNSURE
+
+    t = e["engine"]["per_set"]["tosca"][str(UNSURE)]
+    return (f"; with it (`UNSURE` = {UNSURE}), replayed exactly from every run: {t['within_0.025']:.1f} / "
+            f"{t['within_0.05']:.1f} within 0.025 / 0.05 (section *Adaptive effort*)")
+
+
+def _truth_isometry(bench: Path) -> list[str]:
+    """Why cat and dog stop short of 99 % at 50 landmarks: their truth itself changes distances."""
+    rows = load_json(bench / "truth_isometry.json")
+    if rows is None:
+        return []
+    L = ["", "Where 50 landmarks stop short of 99 % within 0.05 (cat0 -> cat6, dog0 -> dog6), the ground truth itself "
+         "is far from an isometry (`benchmarks/truth_isometry.py`: heat-method geodesic distances from 20 of the "
+         "pair's landmarks to the 1024 protocol samples, on the source and, through the true map, on the target; "
+         "sqrt(area) units):", "",
+         "| pair | median abs(d_X - d_Y) | 90th percentile | median relative |", "|---|---|---|---|"]
+    L += [f"| {r['source']} -> {r['target']} | {r['median']:.3f} | {r['p90']:.3f} | {100 * r['relative_median']:.1f} % |"
+          for r in rows]
+    L += ["", "On cat0 -> cat6 and dog0 -> dog6 the true map changes a typical distance by about the protocol's 0.05 "
+          "(10 %): a matcher that trusts distances or kernels is pulled off the truth where no landmark is near, and "
+          "landmark features, which only say how far a point is from a landmark, cannot pull it back."]
     return L
 
 
@@ -118,6 +201,7 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
             L += ["", "The `accurate` preset (the polish, which keeps the landmarks too) at 50 landmarks, w 1, s 0.05: "
                   + ", ".join(f"{r['source']} -> {r['target']} {r['summary']['within_0.025']:.1f} / "
                               f"{r['summary']['within_0.05']:.1f}" for r in acc) + "."]
+        L += _truth_isometry(bench)
         L += ["", "Leave one class out over every setting run at 5, 20 and 50 landmarks: each class scored with the "
               "setting that is best (mean % within 0.05, ties by 0.025) on the other classes:", "",
               "| class | setting chosen on the others | 0.05 / 0.025 |", "|---|---|---|"]
@@ -170,8 +254,9 @@ def block(bench: Path) -> str:
          "with the committed code; seconds are not speed figures. Rows above this block that use landmarks (the "
          "5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became constraints, "
          "and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet. The `default` "
-         "automatic-init figures are re-measured below (the same 80.6 / 94.4 / 99.0 on the 45 TOSCA pairs)._", ""]
-    L += confidence_section(bench, docs) + landmark_sections(bench, docs)
+         "automatic-init figures before this stop's effort rule are re-measured below (80.6 / 94.4 / 99.0 on the 45 "
+         "TOSCA pairs)" + _effort_tosca(bench) + "._", ""]
+    L += confidence_section(bench, docs) + effort_section(bench) + landmark_sections(bench, docs)
     return "\n".join(L + [END])
 
 

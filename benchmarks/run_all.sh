@@ -41,4 +41,15 @@ $PY benchmarks/nn_recall.py > "$OUT/nn_recall.txt"
 $PY benchmarks/timing_table.py "$OUT"
 $PY benchmarks/large_mesh.py "$OUT"
 $PY benchmarks/error_map_bound.py "$OUT"
+# generalisation: the stress set, the confidence, adaptive effort, landmarks as constraints
+$PY benchmarks/stress_set.py "$OUT"
+$PY benchmarks/confidence_calibration.py "$OUT"
+$PY benchmarks/confidence_calibration.py "$OUT" --set max_runs=3
+$PY benchmarks/effort_policy.py "$OUT"
+$PY benchmarks/truth_isometry.py --json "$OUT/truth_isometry.json"
+$PY benchmarks/landmark_counts.py "$OUT" --weights 0,1 --widths 0.05 --pyfm
+$PY benchmarks/landmark_counts.py "$OUT" --data scape --pairs benchmarks/pairs_scape_subset.txt --weights 1 --widths 0.05 --pyfm
+$PY benchmarks/landmark_check.py "$OUT"
+$PY benchmarks/landmark_loop.py "$OUT"
+$PY benchmarks/quality_map.py "$OUT"
 $PY benchmarks/make_report.py "$OUT"

@@ -29,6 +29,12 @@ fit, and disagree, can.  A map is flagged *low* below :data:`LOW`, chosen with t
 calibration in BENCHMARKS.md (``benchmarks/confidence_calibration.py``:
 how well the number separates maps within 0.05 at >= 80 % from the others,
 on the development pairs and on the stress set, leave one class out).
+
+A map can be right and still worth another run: below :data:`UNSURE`
+(above ``LOW``) a match makes more runs while ``max_runs`` allows (adaptive
+effort), and keeps the best.  The two thresholds answer two questions:
+``LOW`` when to tell the user, ``UNSURE`` when another run pays for its
+time (``benchmarks/effort_policy.py``, leave one class out).
 """
 
 from __future__ import annotations
@@ -41,7 +47,7 @@ import numpy as np
 log = logging.getLogger(__name__)
 
 __all__ = ["Confidence", "IsometryProbe", "map_confidence", "map_agreement", "with_agreement", "KEPT", "STRETCH", "AGREE",
-           "LOW", "HINT"]
+           "LOW", "UNSURE", "HINT"]
 
 #: a distance d is kept when it changes by less than KEPT + STRETCH * d (sqrt(area) units)
 KEPT = 0.05
@@ -50,6 +56,8 @@ STRETCH = 0.1
 AGREE = 0.1
 #: below this the confidence is low: the CLI and the studio say so
 LOW = 0.7
+#: below this a match makes another run while max_runs allows (adaptive effort)
+UNSURE = 0.8
 HINT = "add 3 to 5 landmarks where the map looks wrong (icskm match ... --landmarks FILE, or in the studio)"
 
 
@@ -72,6 +80,11 @@ class Confidence:
     @property
     def low(self) -> bool:
         return self.value < LOW
+
+    @property
+    def unsure(self) -> bool:
+        """Worth another run (adaptive effort): below :data:`UNSURE`."""
+        return self.value < UNSURE
 
     def as_dict(self) -> dict:
         return {"value": round(self.value, 4), "low": self.low, **{k: round(v, 4) for k, v in self.parts.items()}}

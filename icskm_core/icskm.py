@@ -111,8 +111,10 @@ class Options:
         (:func:`~icskm_core.init.automatic_start`).
     max_runs : int
         Adaptive effort: after the ``restarts`` runs, more runs (the same
-        kinds of start) are made while the best run's confidence
-        (:mod:`icskm_core.confidence`) is low, up to this many in all; 1 (or
+        kinds of start) are made while the best run is unsure (after an
+        automatic start: confidence below
+        :data:`~icskm_core.confidence.UNSURE`; after a landmark start: below
+        :data:`~icskm_core.confidence.LOW`), up to this many in all; 1 (or
         at most ``restarts``) = none.  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
     polish : int

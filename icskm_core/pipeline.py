@@ -298,17 +298,18 @@ class _Matcher:
         with the next seeds (its probes are random too); after a landmark start, fresh automatic inits too
         (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6); a warm
         start (a given map) starts each run the same way.  Past ``restarts``, more runs are made only while
-        the best run's confidence is low, up to ``max_runs`` (adaptive effort).  Returns the best
+        the best run is unsure (:meth:`_unsure`), up to ``max_runs`` (adaptive effort).  Returns the best
         ``(key, run, last state, maps, confidence)``, or None when runs are not scored."""
         o, n_runs = self.options, self.n_runs
         best = None
         for run, run_start in enumerate(start.runs(self.budget)):
             if run >= n_runs:
                 runner_up = run <= len(start.alternatives)  # the init found distinct starts that fit as well
-                if not best[4].low and not runner_up:
+                unsure = self._unsure(best[4])
+                if not unsure and not runner_up:
                     break
                 log.info("run %d of at most %d: %s", run + 1, self.budget,
-                         f"the best so far is unsure ({best[4].value:.2f})" if best[4].low else "the init's runner-up start")
+                         f"the best so far is unsure ({best[4].value:.2f})" if unsure else "the init's runner-up start")
             run_options = replace(o, seed=o.seed + run)
             if run > len(start.alternatives) and isinstance(self.init, str) and self.init in ("auto", "landmarks"):
                 t = time.perf_counter()
@@ -339,6 +340,13 @@ class _Matcher:
                 if best is None or cand[0] < best[0]:
                     best = cand
         return best
+
+    def _unsure(self, conf) -> bool:
+        """Is another run worth its time?  Automatic starts: below ``UNSURE`` (measured on every run of the
+        development and stress pairs, ``benchmarks/effort_policy.py``); landmark starts keep the rule they
+        were measured with (below ``LOW``)."""
+        auto = isinstance(self.init, str) and self.init == "auto"
+        return conf.unsure if auto else conf.low
 
     def _candidate(self, run, last, n_alternatives):
         """Score a finished run: ``(key, run, last, maps, confidence)``."""

@@ -32,7 +32,9 @@ Adaptive effort (``max_runs``): ``default`` and ``accurate`` make up to 3
 runs, ``thorough`` up to 5: past the planned runs, the automatic init's
 runner-up starts are always run (two confident runs that disagree lower
 the confidence: the shape is ambiguous there), and more starts are tried
-while the best run's confidence is low (:mod:`icskm_core.confidence`).
+while the best run is unsure (confidence below ``UNSURE`` = 0.8 after an
+automatic start, chosen leave one class out in BENCHMARKS.md; below ``LOW``
+after a landmark start: :mod:`icskm_core.confidence`).
 A pair whose first run is confident and whose init found no runner-up
 costs what it cost before.  ``paper`` makes one run.
 """

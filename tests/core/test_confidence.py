@@ -8,7 +8,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from icskm_core import read_mesh
-from icskm_core.confidence import LOW, IsometryProbe, map_confidence
+from icskm_core.confidence import LOW, UNSURE, IsometryProbe, map_confidence
 from icskm_core.orientation import OrientationProbe
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -103,8 +103,17 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     assert names.count("candidate") == 1 and "select" not in names and not conf.low
     names, conf = runs("auto", [0.2, 0.3, 0.1])  # unsure three times: three runs, the best of them kept
     assert names.count("candidate") == 3 and names.count("restart") == 2 and conf.value == 0.3
-    names, conf = runs("auto", [0.2, 0.8])  # the second run is sure: no third
-    assert names.count("candidate") == 2 and conf.value == 0.8
+    names, conf = runs("auto", [0.2, 0.85])  # the second run is sure: no third
+    assert names.count("candidate") == 2 and conf.value == 0.85
+    # not low (no flag) but unsure: an automatic start is worth another run, a landmark start keeps its rule
+    assert LOW <= 0.75 < UNSURE
+    names, conf = runs("auto", [0.75, 0.1, 0.2])  # (under the old rule, flag = effort, one run)
+    assert names.count("candidate") == 3 and conf.value == 0.75 and not conf.low
+    n = min(X.n_vertices, Y.n_vertices)
+    lm = np.stack([np.arange(0, n, n // 5)[:5]] * 2, 1)
+    monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(0.75, {"isometry": 1.0, "orientation": 1.0}))
+    events = list(P.match_iter(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False))
+    assert [e.name for e in events if isinstance(e, P.Phase)].count("candidate") == 1
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
     names, conf = runs(scrambled, [0.1])
     assert "candidate" not in names and conf.low  # scored once, at the end: low, and said

@@ -197,7 +197,8 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
             exact = min(min(r["exact_xy"], r["exact_yx"] if r["exact_yx"] is not None else 1.0) for r in ex)
             L.append(f"| {s} -> {t} | {c} | " + " | ".join(vals) + f" | {100 * exact:.0f} % |")
         if accurate is not None:
-            acc = [r for r in accurate["rows"] if r["method"] == "icskm"]
+            acc = sorted((r for r in accurate["rows"] if r["method"] == "icskm" and r["count"] == 50),
+                         key=lambda r: r["source"])
             L += ["", "The `accurate` preset (the polish, which keeps the landmarks too) at 50 landmarks, w 1, s 0.05: "
                   + ", ".join(f"{r['source']} -> {r['target']} {r['summary']['within_0.025']:.1f} / "
                               f"{r['summary']['within_0.05']:.1f}" for r in acc) + "."]

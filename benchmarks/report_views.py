@@ -75,8 +75,8 @@ def latency_section(bench: Path) -> list[str]:
             "Targets: blocked < 100 ms, updates < 50 ms." + note, ""]
 
 
-def _shipped(r: dict) -> bool:
-    return (r["method"] == "icskm" and r["preset"] == "default" and r["weight"] == 1.0 and r["width"] == 0.05
+def _shipped(r: dict, preset: str = "default") -> bool:
+    return (r["method"] == "icskm" and r["preset"] == preset and r["weight"] == 1.0 and r["width"] == 0.05
             and r.get("rule", "fixed") == "fixed")
 
 
@@ -91,6 +91,7 @@ def landmark_section(bench: Path) -> list[str]:
         rows = [json.loads(x) for x in f.read_text().splitlines() if x.strip()]
         ours = {(r["source"], r["target"], r["count"]): r["summary"] for r in rows if _shipped(r)}
         peer = {(r["source"], r["target"], r["count"]): r["summary"] for r in rows if r["method"] == "pyfm-zoomout"}
+        polished = {(r["source"], r["target"], r["count"]): r["summary"] for r in rows if _shipped(r, "accurate")}
         both = sorted(set(ours) & set(peer))
         cells = sorted({c for c in ours if c[:2] in {b[:2] for b in both}} | set(both)) if both else sorted(ours)
         if not cells:
@@ -102,11 +103,10 @@ def landmark_section(bench: Path) -> list[str]:
               "10, 20, 50 of one seeded draw per pair); ICSKM `default` with the shipped landmark features (w 1, "
               "s 0.05), one run from the landmarks' start; pyFM: WKS with the landmarks, a 30 x 30 map, ZoomOut "
               "to 200 (`bench.pyfm_zoomout`); % within 0.025 / 0.05, the same evaluator._", "",
-              "| pair | landmarks | ICSKM | pyFM ZoomOut |", "|---|---|---|---|"]
+              "| pair | landmarks | ICSKM | ICSKM `accurate` | pyFM ZoomOut |", "|---|---|---|---|---|"]
+        cell = lambda v: f"{v['within_0.025']:.1f} / {v['within_0.05']:.1f}" if v else "not run"  # noqa: E731
         for c in cells:
-            a, b = ours[c], peer.get(c)
-            L.append(f"| {c[0]} -> {c[1]} | {c[2]} | {a['within_0.025']:.1f} / {a['within_0.05']:.1f} | "
-                     + (f"{b['within_0.025']:.1f} / {b['within_0.05']:.1f} |" if b else "not run |"))
+            L.append(f"| {c[0]} -> {c[1]} | {c[2]} | {cell(ours[c])} | {cell(polished.get(c))} | {cell(peer.get(c))} |")
         ahead = sum(ours[c]["within_0.05"] >= peer[c]["within_0.05"] for c in both)
         ahead2 = sum(ours[c]["within_0.025"] >= peer[c]["within_0.025"] for c in both)
         pairs = sorted({c[:2] for c in ours})
@@ -118,7 +118,16 @@ def landmark_section(bench: Path) -> list[str]:
         L += ["", f"ICSKM at or ahead of pyFM at 0.05 in {ahead} of {len(both)} (pair, count) cells, at 0.025 in "
               f"{ahead2}; the largest fall of ICSKM's % within 0.05 from one count to the next: {max(drops):.1f} points; "
               f"at 50 landmarks {min(at50):.1f} to {max(at50):.1f} % within 0.05 (the issue's floor is 99 on every "
-              "pair)." if at50 else "", ""]
+              "pair)." if at50 else ""]
+        both_acc = [c for c in both if c in polished]
+        if both_acc:
+            L += ["", f"`accurate` (`default` and the bijective polish, which keeps the landmarks too) at or ahead of pyFM "
+                  f"at 0.05 in {sum(polished[c]['within_0.05'] >= peer[c]['within_0.05'] for c in both_acc)} of "
+                  f"{len(both_acc)} cells, at 0.025 in "
+                  f"{sum(polished[c]['within_0.025'] >= peer[c]['within_0.025'] for c in both_acc)}; at both in "
+                  f"{sum(min(polished[c][k] - peer[c][k] for k in ('within_0.025', 'within_0.05')) >= 0 for c in both_acc)} "
+                  f"(`default`: {sum(min(ours[c][k] - peer[c][k] for k in ('within_0.025', 'within_0.05')) >= 0 for c in both_acc)})."]
+        L.append("")
     return L
 
 

@@ -131,6 +131,23 @@ def effort_section(bench: Path) -> list[str]:
     return L
 
 
+def rerun_section(bench: Path) -> list[str]:
+    """Headline rows re-measured with this stop's code (``icskm bench``), beside the figures they replace."""
+    before = {"thorough": (82.6, 95.0, 99.2, 99.8)}  # the top table's rows, measured before adaptive effort
+    L = []
+    for preset, old in before.items():
+        s = load_json(bench / f"tosca_{preset}_s10" / "summary.json")
+        if s is None or s["pairs"] != 45:
+            continue
+        p = s["pooled"]
+        new = [p[f"within_{t}"] for t in ("0.025", "0.05", "0.1", "0.15")]
+        L += [f"`{preset}` on the 45 TOSCA pairs (automatic init), re-measured with this stop's code (`icskm bench "
+              f"--preset {preset} --jobs 2`): " + " / ".join(f"{v:.1f}" for v in new) + " within 0.025 / 0.05 / 0.1 / "
+              "0.15, against " + " / ".join(f"{v:.1f}" for v in old) + " in the table at the top (before adaptive "
+              f"effort); mean error {p['mean']:.4f}.", ""]
+    return L
+
+
 def _effort_tosca(bench: Path) -> str:
     e = load_json(bench / "effort" / "summary_default_runs-3.json")
     if e is None:
@@ -251,13 +268,16 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
 def block(bench: Path) -> str:
     docs = ROOT / "docs"
     docs.mkdir(exist_ok=True)
-    L = [BEGIN, "", f"_The sections below were measured at this stop on {machine()}, the runs two at a time, "
-         "with the committed code; seconds are not speed figures. Rows above this block that use landmarks (the "
+    L = [BEGIN, "", f"_The sections below were measured on {machine()}, the runs two at a time (seconds are not "
+         "speed figures), at the last two stops; the maps of the paths they measure did not change between the code "
+         "that measured them and the committed code (checked bit for bit at the last stop), except where the "
+         "adaptive-effort rule of this stop applies: the confidence section's figures for the preset as shipped "
+         "before it say so, and the *Adaptive effort* section replays the current rule. Rows above this block that use landmarks (the "
          "5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became constraints, "
          "and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet. The `default` "
          "automatic-init figures before this stop's effort rule are re-measured below (80.6 / 94.4 / 99.0 on the 45 "
          "TOSCA pairs)" + _effort_tosca(bench) + "._", ""]
-    L += confidence_section(bench, docs) + effort_section(bench) + landmark_sections(bench, docs)
+    L += confidence_section(bench, docs) + effort_section(bench) + rerun_section(bench) + landmark_sections(bench, docs)
     return "\n".join(L + [END])
 
 

@@ -14,14 +14,15 @@ the rule can be chosen offline and leave one class out:
    truth (the truth is never shown to the engine);
 2. a rule = a threshold ``unsure``: after each run, go on while the best
    run's confidence is below it (the init's runner-up starts always run,
-   as in the engine); keep the run the engine's ranking keeps (``_RunKey``
-   in :mod:`icskm_core.pipeline`, replayed here on the stored scores:
+   as in the engine); keep the run the engine's ranking keeps
+   (:func:`icskm_core.pipeline.run_rank_key` on the stored scores:
    confident first, then orientation kept, then the lowest pullback
    residual; among unsure runs the most confident), or, with
-   ``rank="confidence"``, the most confident run.  For each class, ``unsure`` is chosen on the *other* classes
-   as the smallest threshold whose mean % within 0.05 there is within
-   ``--slack`` points of the best threshold's (effort costs time: a higher
-   threshold must earn its runs), and scored on this class.
+   ``rank="confidence"``, the most confident run.  For each class,
+   ``unsure`` is chosen on the *other* classes as the smallest threshold
+   whose mean % within 0.05 there is within ``--slack`` points of the best
+   threshold's (effort costs time: a higher threshold must earn its runs),
+   and scored on this class.
 
 Rows: ``OUT/effort/rows_<label>.jsonl`` (a re-run skips pairs done); the
 stress set's ``moved`` variant is left out (it is ``remeshed`` turned and
@@ -79,12 +80,11 @@ def run_one(task: dict) -> dict:
     return {**task, "runs_scored": runs}
 
 
-def _engine_key(q: dict) -> tuple:
-    from icskm_core.confidence import LOW
-    from icskm_core.orientation import CONFIDENT
+def _engine_key(q: dict):
+    from icskm_core.confidence import Confidence
+    from icskm_core.pipeline import run_rank_key
 
-    c = q["confidence"]["value"]
-    return (c < LOW, q["orientation"] < CONFIDENT, -c if c < LOW else q["residual"])
+    return run_rank_key(Confidence(q["confidence"]["value"]), q["orientation"], q["residual"])
 
 
 def replay(row: dict, unsure: float, rank: str = "engine") -> tuple[dict, int]:

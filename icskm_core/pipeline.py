@@ -26,7 +26,7 @@ from .validation import check_landmarks, check_map
 log = logging.getLogger(__name__)
 
 __all__ = ["Phase", "SpectrumReady", "AnchorsReady", "InitDone", "RunStarted", "RunScored", "RunSelected", "MapsReady",
-           "PolishStep", "ConfidenceReady", "MatchResult", "match_iter", "match"]
+           "PolishStep", "ConfidenceReady", "MatchResult", "match_iter", "match", "run_rank_key"]
 
 
 @dataclass(frozen=True)
@@ -362,7 +362,7 @@ class _Matcher:
         # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
         # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
         # development pairs), among unsure ones the most confident
-        key = _RunKey(conf.low, orientation < CONFIDENT, conf.value, score, maps, self._residual)
+        key = run_rank_key(conf, orientation, score, lambda: self._residual(maps))
         if not conf.low and run <= n_alternatives:  # the init's start and its runner-ups
             self.confident_runs.append((run, maps, conf))
         return key, run, last, maps, conf
@@ -439,20 +439,25 @@ class _RunMaps:
         return self._both
 
 
-class _RunKey:
+def run_rank_key(conf: Confidence, orientation: float, score: float | None, residual=None) -> "_RunKey":
     """How runs are ranked (lower is better): confident first, then orientation kept, then among
-    confident runs the lower pullback residual (computed only when two runs are compared), among unsure
-    ones the higher confidence."""
+    confident runs the lower pullback residual ``score`` (``residual()`` computes it when it is None and
+    two runs are compared), among unsure ones the higher confidence.  The one place the rule lives: the
+    engine and ``benchmarks/effort_policy.py``'s replay both rank with it."""
+    return _RunKey(conf.low, orientation < CONFIDENT, conf.value, score, residual)
 
-    def __init__(self, low, mirrored, value, score, maps, residual):
-        self.low, self.mirrored, self.value, self.score = low, mirrored, value, score
-        self._maps, self._residual = maps, residual
+
+class _RunKey:
+    """A run's place in :func:`run_rank_key`'s order."""
+
+    def __init__(self, low, mirrored, value, score, residual):
+        self.low, self.mirrored, self.value, self.score, self._residual = low, mirrored, value, score, residual
 
     def last(self) -> float:
         if self.low:
             return -self.value
         if self.score is None:
-            self.score = self._residual(self._maps)
+            self.score = self._residual()
         return self.score
 
     def __lt__(self, other: "_RunKey") -> bool:

@@ -24,11 +24,10 @@ import argparse
 import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, read_rows, write_json  # noqa: E402
+from _common import data_dir, machine, read_rows, run_rows, write_json  # noqa: E402
 
 
 def _landmarks(n_vertices: int, key: str, most: int = 50):
@@ -154,17 +153,10 @@ def main() -> None:
     done = read_rows(rows_file, row_key)
     todo = [t for t in tasks if row_key(t) not in done]
     print(f"{len(tasks)} runs, {len(todo)} to do", file=sys.stderr)
-    with ProcessPoolExecutor(a.jobs) as pool, open(rows_file, "a") as f:
-        futs = [pool.submit(run_one, t) for t in todo]
-        for i, fut in enumerate(as_completed(futs), 1):
-            r = fut.result()
-            done[row_key(r)] = r
-            f.write(json.dumps(r) + "\n")
-            f.flush()
-            s = r["summary"]
-            print(f"[{i}/{len(todo)}] {r['source']}->{r['target']} {r['count']:>2} lm {r['method']} w={r['weight']} "
-                  f"s={r['width']}: {s['within_0.025']:.1f} / {s['within_0.05']:.1f}, exact {r['exact_xy']:.2f} "
-                  f"({r['seconds']:.0f}s)", file=sys.stderr)
+    run_rows(run_one, todo, a.jobs, rows_file, done, row_key,
+             lambda r: f"{r['source']}->{r['target']} {r['count']:>2} lm {r['method']} w={r['weight']} s={r['width']}: "
+                       f"{r['summary']['within_0.025']:.1f} / {r['summary']['within_0.05']:.1f}, exact {r['exact_xy']:.2f} "
+                       f"({r['seconds']:.0f}s)")
     rows = [r for r in done.values() if r["preset"] in (a.preset, "-")]  # every stored run of this preset (and pyFM)
     write_json(out / f"summary_{a.data}_{a.preset}.json", {"machine": machine(), "preset": a.preset,
                                                            "loco": loco(rows), "rows": rows})

@@ -12,7 +12,10 @@ from .orientation import CONFIDENT, OrientationProbe
 
 log = logging.getLogger(__name__)
 
-__all__ = ["landmark_fmap", "automatic_start", "Start", "CONFIDENT"]
+__all__ = ["landmark_fmap", "automatic_start", "Start", "CONFIDENT", "DISTINCT"]
+
+#: two candidate maps are distinct when the median distance between their images exceeds this (sqrt(area) units)
+DISTINCT = 0.1
 
 
 
@@ -119,7 +122,7 @@ class Start:
 
 
 def _alternatives(results: list[dict], best: dict, mesh_y, spec_x, spec_y, T: np.ndarray, rows: np.ndarray,
-                  slack: float, confident: float, *, distinct: float = 0.1, most: int = 3) -> tuple:
+                  slack: float, confident: float, *, distinct: float = DISTINCT, most: int = 3) -> tuple:
     """Runner-up starts: orientation-preserving candidates within ``slack`` x the
     chosen one's distortion whose maps differ from it and from each other
     (median distance of the images of ``rows`` above ``distinct`` x sqrt(area)).
@@ -212,6 +215,8 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
         log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
                  best["orientation"], len(results) - n0, pairs)
         best = select(results)
+    if pr.turn_mirrors(results, best, distortion_slack):
+        best = select(results)
     start = Start(C=np.array(best["C"]), alternatives=_alternatives(results, best, mesh_y, spec_x, spec_y, pr.T_probe,
                                                                     probe.rows, distortion_slack, confident))
     turned = _mirror_turn(results, best, mesh_y, spec_x, spec_y, probe, seed, confident, distortion_slack)
@@ -237,7 +242,7 @@ class _Prober:
         from .icskm import Options
 
         self.mesh_y, self.spec_x, self.spec_y, self.probe, self.k0 = mesh_y, spec_x, spec_y, probe, k0
-        self.confident = confident
+        self.confident, self.seed = confident, seed
         rng = np.random.default_rng(seed)
         self.quick_probe = OrientationProbe(mesh_x, n_centres=100, per_centre=16, seed=seed)  # for the screening
         self.kp = kp = min(k_probe, spec_x.k, spec_y.k)
@@ -262,7 +267,7 @@ class _Prober:
         pr = self.quick_probe if screen else self.probe
         image = T[map_from_C(last.C, self.spec_x.evecs, Phi_y, rows=pr.rows)]
         return {"signs": np.diag(C0).copy(), "label": label, "orientation": pr.score(self.mesh_y, image),
-                "distortion": last.distortion, "C": last.C, "C0": C0}
+                "distortion": last.distortion, "C": last.C, "C0": C0, "image": image}
 
     def _rank(self, cands):
         return sorted(cands, key=lambda r: (r["orientation"] < self.confident, r["distortion"]))
@@ -289,6 +294,38 @@ class _Prober:
             finalists += [r for r in sorted(grown, key=lambda r: r["distortion"])
                           if r["signs"].tobytes() not in seen][:n_finalists]
         return screened, finalists
+
+    def turn_mirrors(self, results: list, best: dict, slack: float) -> int:
+        """Mirror images turned around by the target's own symmetry, appended to ``results``; returns how many.
+
+        A mirror image of the map wanted fits the kernels as well as the map itself, so a mirror-image
+        candidate that fits within ``slack`` x the chosen one's distortion may be the wanted map's mirror
+        while the chosen one is something else (SCAPE's mesh027 -> mesh005: the only orientation-preserving
+        finalist was the body turned front to back; the right map was among the mirror images).  The target's
+        symmetry ``S`` (:func:`~icskm_core.symmetry.coarse_symmetry`) composed with each distinct mirror image
+        ``M`` (``C_S C_M``: ``S o M``) keeps orientation, and is probed like any other candidate.
+        """
+        from .symmetry import coarse_symmetry
+
+        mirrors = [r for r in results if r["orientation"] <= -self.confident
+                   and r["distortion"] <= slack * best["distortion"] + 1e-12]
+        if not mirrors:
+            return 0
+        C_s = coarse_symmetry(self.mesh_y, self.spec_y, seed=self.seed)
+        if C_s is None:
+            return 0
+        Vy, scale = np.asarray(self.mesh_y.V), DISTINCT * np.sqrt(self.mesh_y.area)
+        seen, n = [], 0
+        for m in sorted(mirrors, key=lambda r: r["distortion"]):
+            if any(np.median(np.linalg.norm(Vy[m["image"]] - Vy[o], axis=1)) <= scale for o in seen):
+                continue  # a copy of a mirror image already turned
+            seen.append(m["image"])
+            k = min(len(C_s), len(m["C"]))
+            results.append(self.try_C(C_s[:k, :k] @ np.asarray(m["C"])[:k, :k], "mirror turned"))
+            n += 1
+        log.info("automatic init: %d mirror image(s) turned around by the target's symmetry: orientation %s",
+                 n, [round(r["orientation"], 2) for r in results[-n:]])
+        return n
 
     def rotations(self, results: list) -> list:
         """Step 4: the 2 x 2 blocks of near-degenerate eigenvalue pairs at multiples of 45 degrees, from the

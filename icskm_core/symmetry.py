@@ -31,7 +31,8 @@ from .spectrum import Spectrum, compute_spectrum
 
 log = logging.getLogger(__name__)
 
-__all__ = ["SymmetryResult", "symmetry_iter", "symmetry_map", "antisymmetric_candidates", "SYMMETRY_OPTIONS"]
+__all__ = ["SymmetryResult", "symmetry_iter", "symmetry_map", "antisymmetric_candidates", "coarse_symmetry",
+           "SYMMETRY_OPTIONS"]
 
 #: ICSKM settings of the refinement (a self-map needs fewer functions and iterations than a pair)
 SYMMETRY_OPTIONS = Options(k=100, iters=30, samples=2000, beta=1.0, k_start=10, nn_points=4000, dense_nn="ivf")
@@ -61,6 +62,32 @@ def antisymmetric_candidates(spec: Spectrum, k0: int = 8, *, tol: float = 0.15, 
         out.append(d)
     log.debug("symmetry: antisymmetry scores %s, free %s, %d candidates", np.round(scores, 3), free, len(out))
     return out
+
+
+def coarse_symmetry(mesh, spec: Spectrum, *, k0: int = 8, seed: int = 0, points: int = 4000) -> np.ndarray | None:
+    """A quick functional map (20 x 20 at most) of the intrinsic reflective symmetry, or None.
+
+    Only the sign patterns of :func:`antisymmetric_candidates` get a short ICP probe (the screening of
+    :func:`symmetry_iter`, without its refinement): the orientation-reversing one that moves the shape
+    (not the identity) with the lowest kernel distortion.  Cheap enough (a second or two) to turn a
+    pair's mirror-image candidates around (:func:`~icskm_core.init.automatic_start`).
+    """
+    Phi, lam = spec.evecs, spec.evals
+    k = min(20, spec.k)
+    k0 = min(k0, k - 1)
+    rng = np.random.default_rng(seed)
+    T = np.sort(rng.choice(mesh.n_vertices, size=min(points, mesh.n_vertices), replace=False))
+    probe = OrientationProbe(mesh, n_centres=100, per_centre=16, seed=seed)
+    opts = Options(k=k, iters=6, samples=500, k_start=k0 + 1, beta=0.1, method="icp", seed=seed)
+    best = None
+    for d in antisymmetric_candidates(spec, k0):
+        last = None
+        for last in iterate(Phi, Phi[T], lam, lam, None, opts, C_init=np.diag(d)):
+            pass
+        o, moved = _reverses(mesh, probe, T[map_from_C(last.C, Phi, Phi[T], rows=probe.rows)])
+        if o <= -0.5 and moved > 0.5 and (best is None or last.distortion < best[0]):
+            best = (last.distortion, np.array(last.C))
+    return None if best is None else best[1]
 
 
 @dataclass(frozen=True)

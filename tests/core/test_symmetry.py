@@ -6,7 +6,7 @@ from scipy.spatial import cKDTree
 
 from icskm_core import read_mesh
 from icskm_core.orientation import OrientationProbe
-from icskm_core.symmetry import antisymmetric_candidates, symmetry_map
+from icskm_core.symmetry import antisymmetric_candidates, coarse_symmetry, symmetry_map
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 
@@ -35,6 +35,21 @@ def test_symmetry_map_is_the_mirror(demo, result):
     assert np.mean(err <= 0.05) >= 0.95
     assert np.mean(result.p2p == np.arange(demo.n_vertices)) < 0.2  # not the identity
     assert result.orientation < -0.9  # orientation-reversing
+
+
+def test_coarse_symmetry_is_the_mirror(demo):
+    """The quick functional map the automatic init turns mirror images around with: the mirror, not the identity."""
+    from icskm_core.icskm import map_from_C
+    from icskm_core.spectrum import compute_spectrum
+
+    spec = compute_spectrum(demo, 30)
+    C = coarse_symmetry(demo, spec)
+    assert C is not None and C.shape[0] <= 20
+    p2p = map_from_C(C, spec.evecs, spec.evecs)
+    mirror = cKDTree(demo.V).query(demo.V * [-1, 1, 1])[1]
+    err = np.linalg.norm(demo.V[p2p] - demo.V[mirror], axis=1) / np.sqrt(demo.area)
+    assert np.mean(err <= 0.1) >= 0.9
+    assert OrientationProbe(demo).score(demo, p2p[OrientationProbe(demo).rows]) < -0.5
 
 
 def test_axis_and_distance(demo, result):

@@ -48,6 +48,22 @@ def test_automatic_init_finds_the_gorilla_left_right_function(data):
     assert s["within_0.1"] >= 90, s
 
 
+def test_automatic_init_turns_a_mirror_image_around(data):
+    """SCAPE mesh027 -> mesh005: the only orientation-preserving finalist of the sign patterns is the body
+    turned front to back (0.4 % within 0.05, confidence 0.89 after the runs: silent), while the right map is
+    among the mirror images.  The target's coarse symmetry turns them around, and the init starts right."""
+    from icskm_core import compute_spectrum
+    from icskm_core.init import automatic_start
+
+    X = read_mesh(data / "scape/meshes/mesh027.off")
+    Y = read_mesh(data / "scape/meshes/mesh005.off")
+    sx, sy = compute_spectrum(X, 30), compute_spectrum(Y, 30)
+    start, info = automatic_start(X, Y, sx, sy)  # ranked as the presets rank (kernel distortion)
+    assert any(c["kind"] == "mirror turned" for c in info["candidates"])
+    s = _score(X, Y, start.dense(sx, sy))
+    assert s["within_0.1"] >= 80, s
+
+
 @pytest.mark.parametrize("src, tgt", [("mesh011", "mesh021"), ("mesh017", "mesh015")])
 def test_thorough_restarts_on_scape_humans(data, src, tgt):
     """mesh011 -> mesh021: the automatic init's best fit keeps orientation but turns the body

@@ -17,6 +17,7 @@ import numpy as np
 from . import init as _init
 from .anchors import Anchors, inconsistent_landmarks, landmark_anchors
 from .confidence import Confidence, IsometryProbe, map_agreement, map_confidence, with_agreement
+from .descriptors import descriptor_distance, wks
 from .icskm import IterationState, Options, iterate
 from .orientation import CONFIDENT, OrientationProbe
 from .refine import bijective_refine_iter, pullback_residual
@@ -26,7 +27,7 @@ from .validation import check_landmarks, check_map
 log = logging.getLogger(__name__)
 
 __all__ = ["Phase", "SpectrumReady", "AnchorsReady", "InitDone", "RunStarted", "RunScored", "RunSelected", "MapsReady",
-           "PolishStep", "ConfidenceReady", "MatchResult", "match_iter", "match", "run_rank_key"]
+           "PolishStep", "ConfidenceReady", "MatchResult", "match_iter", "match", "run_rank_key", "keep_run", "RIVALS"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,7 @@ class RunScored(Phase):
     score: float | None
     orientation: float
     confidence: Confidence
+    descriptor: float | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -261,6 +263,10 @@ class _Matcher:
             yield AnchorsReady("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent",
                                time.perf_counter() - t, anchors=self.anchors, check=check)
         self.isometry = _Lazy(lambda: IsometryProbe(self.mesh_x, self.mesh_y, seed=o.seed))
+        self.descriptors = _Lazy(lambda: (wks(self.sx.evals, self.sx.evecs), wks(self.sy.evals, self.sy.evecs)))
+        # the source vertices the runs are compared at (descriptors, agreement); the same draw as the benchmark's
+        self.compare_rows = np.random.default_rng(o.seed).choice(self.mesh_x.n_vertices,
+                                                                 min(DESCRIPTOR_ROWS, self.mesh_x.n_vertices), replace=False)
         self.n_runs, self.budget = o.restarts, max(o.restarts, o.max_runs)
         if not isinstance(self.init, str):
             self.budget = self.n_runs  # a given map starts every run: more runs would start from it again
@@ -301,7 +307,7 @@ class _Matcher:
         the best run is unsure (:meth:`_unsure`), up to ``max_runs`` (adaptive effort).  Returns the best
         ``(key, run, last state, maps, confidence)``, or None when runs are not scored."""
         o, n_runs = self.options, self.n_runs
-        best = None
+        best, cands = None, []
         for run, run_start in enumerate(start.runs(self.budget)):
             if run >= n_runs:
                 runner_up = run <= len(start.alternatives)  # the init found distinct starts that fit as well
@@ -336,9 +342,8 @@ class _Matcher:
             self.last = last
             self.runs_done += 1
             if self.scored:
-                cand = yield from self._candidate(run, last, len(start.alternatives))
-                if best is None or cand[0] < best[0]:
-                    best = cand
+                cands.append((yield from self._candidate(run, last, len(start.alternatives))))
+                best = self._keep(cands)
         return best
 
     def _unsure(self, conf) -> bool:
@@ -356,16 +361,27 @@ class _Matcher:
         score = self._residual(maps) if self.n_runs > 1 else None
         orientation = self.probe.score(self.mesh_y, maps.xy[self.probe.rows])
         conf = map_confidence(self.mesh_x, self.mesh_y, maps.xy, isometry=self.isometry(), orientation=self.probe)
+        D_x, D_y = self.descriptors()
+        descriptor = descriptor_distance(D_x, D_y, maps.xy, self.compare_rows)
         detail = "" if score is None else f"pullback residual {score:.4g}, "
-        yield RunScored("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}",
-                        time.perf_counter() - t, run=run, score=score, orientation=orientation, confidence=conf)
+        yield RunScored("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}, "
+                                     f"descriptors {descriptor:.3f}",
+                        time.perf_counter() - t, run=run, score=score, orientation=orientation, confidence=conf,
+                        descriptor=descriptor)
         # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
         # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
         # development pairs), among unsure ones the most confident
         key = run_rank_key(conf, orientation, score, lambda: self._residual(maps))
         if not conf.low and run <= n_alternatives:  # the init's start and its runner-ups
             self.confident_runs.append((run, maps, conf))
-        return key, run, last, maps, conf
+        return key, run, last, maps, conf, descriptor
+
+    def _keep(self, cands):
+        """The run to keep so far (:func:`keep_run` on the runs' keys, maps and descriptor distances)."""
+        rows = self.compare_rows
+        i = keep_run([c[0] for c in cands], [c[5] for c in cands],
+                     lambda a, b: map_agreement(self.mesh_y, cands[a][3].xy, cands[b][3].xy, rows))
+        return cands[i][:5]
 
     # ---------------------------------------------------------------- the map kept
     def kept(self, best):
@@ -437,6 +453,30 @@ class _RunMaps:
         if self._both is None:
             self._both = self._state.maps()
         return self._both
+
+
+#: two runs whose maps agree at fewer than this share of the sample vertices are rivals (agreements are
+#: bimodal: near 1 for two runs of one map, near 0.05 for a body and its turned copy)
+RIVALS = 0.5
+#: how many random source vertices two runs are compared at
+DESCRIPTOR_ROWS = 3000
+
+
+def keep_run(keys: list, descriptors: list, agreement) -> int:
+    """Which run to keep: the first by :func:`run_rank_key`, unless a confident run disagrees with it
+    (``agreement(i, j)`` below :data:`RIVALS`); then, among it and its rivals, the one whose map keeps the
+    multiscale descriptors best (:func:`~icskm_core.descriptors.descriptor_distance`, lower).
+
+    Two confident runs that disagree are two readings of an ambiguous shape (a body and the same body
+    turned front to back keep the same distances and orientation, and the turned one can be the smoother
+    map); the descriptors are a cue independent of everything the runs were fitted and ranked by.
+    Measured on every run of the development and stress pairs (``benchmarks/effort_policy.py``).
+    """
+    best = min(range(len(keys)), key=lambda i: keys[i])
+    if keys[best].low:
+        return best
+    rivals = [i for i in range(len(keys)) if i != best and not keys[i].low and agreement(best, i) < RIVALS]
+    return min([best] + rivals, key=lambda i: descriptors[i])
 
 
 def run_rank_key(conf: Confidence, orientation: float, score: float | None, residual=None) -> "_RunKey":
@@ -518,7 +558,8 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             elif isinstance(ev, RunScored):
                 info.setdefault("restarts", []).append({"run": ev.run, "seed": options.seed + ev.run,
                                                         "pullback_residual": ev.score, "orientation": ev.orientation,
-                                                        "confidence": ev.confidence.value})
+                                                        "confidence": ev.confidence.value,
+                                                        "descriptor_distance": ev.descriptor})
             elif isinstance(ev, ConfidenceReady):
                 conf = ev.confidence
                 timings["confidence"] = ev.seconds

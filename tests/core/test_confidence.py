@@ -142,3 +142,29 @@ def test_two_confident_runs_that_disagree_are_low(demo, monkeypatch):
     names = [e.name for e in events if isinstance(e, P.Phase)]
     conf = events[-1].confidence
     assert names.count("candidate") == 2 and conf.low and conf.parts["agreement"] < 0.5, conf
+
+
+def test_keep_run_weighs_rival_runs_by_their_descriptors():
+    """Runs that agree: the ranking keeps the lower residual.  A confident run whose map disagrees with the
+    ranking's first (a body and its turned copy) is weighed against it by the descriptor distance; an
+    unsure run never is; nor is a mirrored one, which the ranking puts last anyway."""
+    from icskm_core.confidence import Confidence
+    from icskm_core.pipeline import RIVALS, keep_run, run_rank_key
+
+    def key(value, residual, orientation=0.9):
+        return run_rank_key(Confidence(value), orientation, residual)
+
+    agree = lambda a, b: 1.0  # noqa: E731
+    apart = lambda a, b: 0.05  # noqa: E731
+    assert RIVALS > 0.05
+    # residual 4.0 < 5.0: the first by the ranking; its descriptors worse, but the maps agree: kept
+    assert keep_run([key(0.9, 4.0), key(0.9, 5.0)], [0.30, 0.23], agree) == 0
+    # the same runs, disagreeing: the descriptors decide
+    assert keep_run([key(0.9, 4.0), key(0.9, 5.0)], [0.30, 0.23], apart) == 1
+    # a rival that is low is no rival
+    assert keep_run([key(0.9, 4.0), key(0.5, 5.0)], [0.30, 0.23], apart) == 0
+    # every run low: the most confident, as before
+    assert keep_run([key(0.3, 4.0), key(0.5, 5.0)], [0.30, 0.23], apart) == 1
+    # three runs, the last a copy of the first: the two readings compared once each
+    assert keep_run([key(0.9, 4.0), key(0.9, 5.0), key(0.9, 3.0)], [0.30, 0.23, 0.31],
+                    lambda a, b: 1.0 if {a, b} == {0, 2} else 0.05) == 1

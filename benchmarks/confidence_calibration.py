@@ -38,11 +38,14 @@ THRESHOLDS = tuple(round(0.3 + 0.05 * i, 2) for i in range(11))
 
 def tasks_for(sets: list[str], out: Path, preset: str) -> list[dict]:
     tasks = []
-    for name in ("tosca", "scape"):
-        if name in sets:
-            root = data_dir() / name
-            for ln in (root / "pairs.txt").read_text().splitlines():
-                if ln.strip():
+    lists = {"tosca": ("tosca", data_dir() / "tosca" / "pairs.txt"), "scape": ("scape", data_dir() / "scape" / "pairs.txt"),
+             "scape-extra": ("scape", Path(__file__).with_name("pairs_scape_extra.txt"))}
+    for name in sets:
+        if name in lists:
+            data, pairs = lists[name]
+            root = data_dir() / data
+            for ln in pairs.read_text().splitlines():
+                if ln.strip() and not ln.startswith("#"):
                     s, t = ln.split()[:2]
                     tasks.append({"set": name, "key": f"{s}_to_{t}", "source": str(root / "meshes" / f"{s}.off"),
                                   "target": str(root / "meshes" / f"{t}.off"), "truth": None, "preset": preset,

@@ -10,8 +10,10 @@ the rule can be chosen offline and leave one class out:
    ones an adaptive match would make, in the same order; per run the row
    holds the engine's own scores (confidence and its parts, pullback
    residual, orientation), whether it started from a runner-up of the
-   automatic init, its seconds, and its % within 0.025 / 0.05 against the
-   truth (the truth is never shown to the engine);
+   automatic init, its seconds, its % within 0.025 / 0.05 against the
+   truth (the truth is never shown to the engine), its descriptor distance
+   (:mod:`icskm_core.descriptors`, at the engine's 3000 comparison vertices)
+   and its agreement with every earlier run's map;
 2. a rule = a threshold ``unsure``: after each run, go on while the best
    run's confidence is below it (the init's runner-up starts always run,
    as in the engine); keep the run the engine's ranking keeps
@@ -22,7 +24,16 @@ the rule can be chosen offline and leave one class out:
    ``unsure`` is chosen on the *other* classes as the smallest threshold
    whose mean % within 0.05 there is within ``--slack`` points of the best
    threshold's (effort costs time: a higher threshold must earn its runs),
-   and scored on this class.
+   and scored on this class;
+3. which run to keep, and what the user is told (:func:`flag_study`), at the
+   shipped ``UNSURE``: per ranking rule (``engine``: the pipeline's
+   :func:`~icskm_core.pipeline.keep_run`; ``residual``: the ranking alone,
+   the rule before it; ``confidence``; ``wks``: the descriptor distance
+   alone) the % within 0.05, the wrong maps, the *silent* ones (wrong and
+   not flagged: the final confidence, with the agreement of the other
+   confident runs as the engine computes it, at or above ``LOW``) and the
+   right maps flagged; and the rule each class would get, chosen on the
+   other classes.
 
 Rows: ``OUT/effort/rows_<label>.jsonl`` (a re-run skips pairs done); the
 stress set's ``moved`` variant is left out (it is ``remeshed`` turned and
@@ -56,7 +67,9 @@ def run_one(task: dict) -> dict:
     from icskm_core.geodesic import DistanceSolver
     from icskm_core.icskm import IterationState
     from icskm_core.io import read_map
-    from icskm_core.pipeline import InitDone, RunScored, match_iter
+    from icskm_core.confidence import map_agreement
+    from icskm_core.pipeline import InitDone, RunScored, SpectrumReady, match_iter
+    from icskm_core.descriptors import wks
 
     with threadpool_limits(1):
         X, Y = read_mesh(task["source"]), read_mesh(task["target"])
@@ -64,20 +77,31 @@ def run_one(task: dict) -> dict:
         truth = np.arange(X.n_vertices) if task["truth"] is None else read_map(task["truth"], X.n_vertices, Y.n_vertices)
         pts = ProtocolSamples.for_mesh(X).points
         solver = DistanceSolver(Y.V, Y.F)
-        runs, last, n_alt, t = [], None, 0, time.perf_counter()
+        runs, maps, spectra, last, n_alt, t = [], [], {}, None, 0, time.perf_counter()
+        rows = np.random.default_rng(0).choice(X.n_vertices, min(3000, X.n_vertices), replace=False)
         for ev in match_iter(X, Y, o, parallel=False, confidence=False):
-            if isinstance(ev, IterationState):
+            if isinstance(ev, SpectrumReady):
+                spectra[ev.side] = ev.spectrum
+            elif isinstance(ev, IterationState):
                 last = ev
             elif isinstance(ev, InitDone) and ev.name == "init":
                 n_alt = len(ev.start.alternatives)
+                Wx, Wy = (wks(spectra[side].evals, spectra[side].evecs) for side in ("source", "target"))
             elif isinstance(ev, RunScored):
                 s = summarise(geodesic_errors(Y, last.p2p_xy, truth[pts], pts, solver=solver))
                 now = time.perf_counter()
+                p2p = np.asarray(last.p2p_xy)
+                # study cues, not used by the engine: descriptor agreement (WKS, lower is better) and the
+                # agreement of this run's map with each earlier run's
                 runs.append({"run": ev.run, "runner_up": 1 <= ev.run <= n_alt, "residual": ev.score,
                              "orientation": ev.orientation, "confidence": ev.confidence.as_dict(),
-                             "within_0.025": s["within_0.025"], "within_0.05": s["within_0.05"], "seconds": now - t})
+                             "within_0.025": s["within_0.025"], "within_0.05": s["within_0.05"], "seconds": now - t,
+                             "wks": float(np.mean(np.linalg.norm(Wx[rows] - Wy[p2p[rows]], axis=1))),
+                             "agree_with": [map_agreement(Y, p2p, m, rows) for m in maps]})
+                maps.append(p2p)
                 t = now
-    return {**task, "runs_scored": runs}
+        runs_truth = float(np.mean(np.linalg.norm(Wx[rows] - Wy[truth[rows]], axis=1)))
+    return {**task, "runs_scored": runs, "truth_wks": runs_truth}
 
 
 def _engine_key(q: dict):
@@ -87,16 +111,109 @@ def _engine_key(q: dict):
     return run_rank_key(Confidence(q["confidence"]["value"]), q["orientation"], q["residual"])
 
 
+def _wks_key(q: dict):
+    """Confident first, then orientation kept, then the lower descriptor (WKS) distance."""
+    from icskm_core.confidence import LOW
+    from icskm_core.orientation import CONFIDENT
+
+    return (q["confidence"]["value"] < LOW, q["orientation"] < CONFIDENT,
+            q["wks"] if q["confidence"]["value"] >= LOW else -q["confidence"]["value"])
+
+
+RANKS = {"engine": None, "residual": _engine_key, "confidence": lambda q: -q["confidence"]["value"], "wks": _wks_key}
+
+
+def _agreement(runs: list, a: dict, b: dict) -> float:
+    return runs[a["run"]]["agree_with"][b["run"]] if b["run"] < a["run"] else runs[b["run"]]["agree_with"][a["run"]]
+
+
+def _keep(runs: list) -> dict:
+    """The engine's choice (:func:`icskm_core.pipeline.keep_run`): the ranking's first, unless a confident run
+    disagrees with it; then the lower descriptor distance among them."""
+    from icskm_core.pipeline import keep_run
+
+    return runs[keep_run([_engine_key(q) for q in runs], [q["wks"] for q in runs],
+                         lambda a, b: _agreement(runs, runs[a], runs[b]))]
+
+
 def replay(row: dict, unsure: float, rank: str = "engine") -> tuple[dict, int]:
     """The run an adaptive match with threshold ``unsure`` keeps, and how many runs it made."""
-    key = _engine_key if rank == "engine" else (lambda q: -q["confidence"]["value"])
+    key = RANKS[rank]
     made, best = [], None
     for r in row["runs_scored"]:
         if made and best["confidence"]["value"] >= unsure and not r["runner_up"]:
             break
         made.append(r)
-        best = min(made, key=key)
+        best = _keep(made) if rank == "engine" else min(made, key=key)
     return best, len(made)
+
+
+def final_confidence(row: dict, kept: dict, n: int, agree: str = "init") -> float:
+    """The kept run's confidence as the engine reports it: times its agreement with every other confident run
+    among the ``n`` made (``agree="init"``: the init's start and its runner-ups only, as the engine does;
+    ``"all"``: every confident run, fresh inits too)."""
+    from icskm_core.confidence import LOW
+
+    runs = row["runs_scored"][:n]
+    value = kept["confidence"]["value"]
+    if value < LOW:
+        return value
+    k = kept["run"]
+    others = [q for q in runs if q["run"] != k and q["confidence"]["value"] >= LOW
+              and (agree == "all" or q["run"] == 0 or q["runner_up"])]
+    if not others:
+        return value
+    a = min(_agreement(runs, kept, q) for q in others)
+    return value * a
+
+
+def flag_study(rows: list[dict], unsure: float) -> dict:
+    """Which run to keep and what the user is told, at ``unsure``: per ranking rule and agreement rule, the %
+    within 0.05, the wrong maps (< RIGHT), the silent ones (wrong, not flagged) and the right maps flagged; and
+    the ranking rule chosen leave one class out (on the other classes' mean % within 0.05)."""
+    import numpy as np
+
+    from icskm_core.confidence import LOW
+
+    def score(rs, rank, agree):
+        out = {"within_0.05": 0.0, "within_0.025": 0.0, "wrong": 0, "silent": 0, "right_flagged": 0, "right": 0}
+        for r in rs:
+            kept, n = replay(r, unsure, rank)
+            low = final_confidence(r, kept, n, agree) < LOW
+            wrong = kept["within_0.05"] < RIGHT
+            out["within_0.05"] += kept["within_0.05"] / len(rs)
+            out["within_0.025"] += kept["within_0.025"] / len(rs)
+            out["wrong"] += wrong
+            out["silent"] += wrong and not low
+            out["right"] += not wrong
+            out["right_flagged"] += (not wrong) and low
+        return out
+
+    variants = [(rank, agree) for rank in RANKS for agree in ("init", "all")]
+    sets = sorted({r["set"] for r in rows})
+    study = {f"{rank}/{agree}": {"all": score(rows, rank, agree),
+                                 **{s: score([r for r in rows if r["set"] == s], rank, agree) for s in sets}}
+             for rank, agree in variants}
+    loco = {}
+    for cls in sorted({r["class"] for r in rows}):
+        others = [r for r in rows if r["class"] != cls]
+        pick = max(RANKS, key=lambda rank: (score(others, rank, "init")["within_0.05"], rank == "residual"))
+        loco[cls] = {"rank": pick, **score([r for r in rows if r["class"] == cls], pick, "init")}
+    # where the rules part: the pairs whose kept run differs from the ranking alone's, per class
+    parted = {}
+    for r in rows:
+        a, _ = replay(r, unsure, "residual")
+        for rank in RANKS:
+            b, _ = replay(r, unsure, rank)
+            if b["run"] != a["run"]:
+                d = parted.setdefault(rank, {}).setdefault(r["class"], {"pairs": 0, "better": 0, "worse": 0})
+                d["pairs"] += 1
+                d["better"] += (b["within_0.05"] >= RIGHT) > (a["within_0.05"] >= RIGHT)
+                d["worse"] += (b["within_0.05"] >= RIGHT) < (a["within_0.05"] >= RIGHT)
+    wks_right = [q["wks"] for r in rows for q in r["runs_scored"] if q["within_0.05"] >= RIGHT]
+    wks_wrong = [q["wks"] for r in rows for q in r["runs_scored"] if q["within_0.05"] < RIGHT]
+    return {"unsure": unsure, "variants": study, "loco_rank": loco, "parted": parted,
+            "wks_runs": {"right_median": float(np.median(wks_right)), "wrong_median": float(np.median(wks_wrong)) if wks_wrong else None}}
 
 
 def analyse(rows: list[dict], slack: float, rank: str = "engine") -> dict:
@@ -148,9 +265,14 @@ def main() -> None:
     run_rows(run_one, todo, a.jobs, rows_file, done, lambda r: r["key"], lambda r: f"{r['key']}: " + ", ".join(
         f"{q['within_0.05']:.1f}@{q['confidence']['value']:.2f}" for q in r["runs_scored"]))
     rows = [done[t["key"]] for t in tasks if t["key"] in done]
-    result = {rank: analyse(rows, a.slack, rank) for rank in ("engine", "confidence")}
+    from icskm_core.confidence import UNSURE as shipped
+
+    result = {rank: analyse(rows, a.slack, rank) for rank in ("engine", "residual", "confidence")}
+    study = flag_study(rows, shipped) if all("wks" in q for r in rows for q in r["runs_scored"]) else None
     write_json(folder / f"summary_{label}.json", {"machine": machine(), "label": label, "slack": a.slack, **result,
-                                                  "rows": rows})
+                                                  "flags": study, "rows": rows})
+    if study:
+        print(json.dumps({k: v["all"] for k, v in study["variants"].items()}, indent=1))
     print(json.dumps({rank: {k: v for k, v in r.items() if k != "per_set"} for rank, r in result.items()}, indent=1))
 
 

@@ -6,7 +6,7 @@ OUT_DIR, writes the plots to ``docs/`` and replaces the block between the
 markers below in BENCHMARKS.md (``make_report.py`` calls it too, so a full
 regeneration keeps it).
 
-Usage: python benchmarks/report_generalisation.py OUT_DIR
+Usage: python benchmarks/report_generalisation.py OUT_DIR [--only-effort]
 """
 
 from __future__ import annotations
@@ -79,72 +79,105 @@ def confidence_section(bench: Path, docs: Path) -> list[str]:
 
 
 def effort_section(bench: Path) -> list[str]:
-    """When another run pays: ``effort_policy.py``'s replay of every run of every pair."""
+    """When another run pays, and which run to keep: ``effort_policy.py``'s replay of every run of every pair."""
     e = load_json(bench / "effort" / "summary_default_runs-3.json")
     if e is None:
         return []
-    from icskm_core.confidence import UNSURE
+    from icskm_core.confidence import LOW, UNSURE
 
-    eng, conf = e["engine"], e["confidence"]
+    eng = e["engine"]
     n = len(e["rows"])
-    L = ["## Adaptive effort: when another run pays for its time", "",
-         f"Every pair above but the `moved` variant ({n} pairs) matched with `default`'s three runs all made "
-         "(`benchmarks/effort_policy.py`): the same starts and seeds an adaptive match makes, in the same order, each "
-         "run scored against the truth. A rule *unsure = u* makes another run while the best run's confidence is "
-         "below u (the init's runner-up starts always run) and keeps the run the engine's ranking keeps (confident "
-         "first, then orientation, then the lowest pullback residual); replayed on the stored runs, it gives exactly "
-         "the map an adaptive match would return. u = 0.7 is the rule shipped before (more runs only when flagged). "
-         "Pooled over the pairs, runs made per pair and one process's seconds per pair:", "",
+    sets = sorted({r["set"] for r in e["rows"]})
+    L = ["## Adaptive effort: when another run pays for its time, and which run to keep", "",
+         f"Every pair above but the `moved` variant, and 30 more SCAPE pairs (`benchmarks/pairs_scape_extra.txt`, a "
+         f"seeded draw of pairs not in `pairs.txt`: more humans, the shapes the automatic path failed on) ({n} pairs), "
+         "matched with `default`'s three runs all made (`benchmarks/effort_policy.py`): the same starts and seeds an "
+         "adaptive match makes, in the same order, each run scored against the truth. A rule *unsure = u* makes "
+         "another run while the kept run's confidence is below u (the init's runner-up starts always run) and keeps "
+         "the run the engine keeps (`pipeline.keep_run`: confident first, then orientation, then the lowest pullback "
+         "residual, unless a confident run disagrees with that one: then the lower descriptor distance); replayed on "
+         "the stored runs with the engine's own functions, it gives the map an adaptive match returns. "
+         "Pooled over the pairs, runs made per pair and one process's seconds per pair (two pairs at a time, and "
+         "for most of the run the test suite beside them: not speed figures):", "",
          "| unsure | 0.025 | 0.05 | wrong (< 80 % within 0.05) | runs per pair | seconds per pair |", "|---|---|---|---|---|---|"]
     for u, v in eng["per_threshold"].items():
         L.append(f"| {u} | {v['within_0.025']:.2f} | {v['within_0.05']:.2f} | {v['wrong']} | {v['runs']:.2f} | "
                  f"{v['seconds']:.1f} |")
     L += ["", f"Leave one class out (each class scored with the smallest u whose mean % within 0.05 on the *other* "
           f"classes is within {e['slack']} point of their best u; shipped: `UNSURE` = {UNSURE}):", "",
-          "| class | pairs | u chosen on the others | 0.025 / 0.05 | wrong | runs | before (u = 0.7): 0.025 / 0.05, wrong, runs |",
+          "| class | pairs | u chosen on the others | 0.025 / 0.05 | wrong | runs | u = 0.7: 0.025 / 0.05, wrong, runs |",
           "|---|---|---|---|---|---|---|"]
     for c, v in eng["loco"].items():
         b = v["shipped_before"]
         L.append(f"| {c} | {v['pairs']} | {v['unsure']} | {v['within_0.025']:.1f} / {v['within_0.05']:.1f} | {v['wrong']} | "
                  f"{v['runs']:.2f} | {b['within_0.025']:.1f} / {b['within_0.05']:.1f}, {b['wrong']}, {b['runs']:.2f} |")
-    u0, u1 = "0.7", str(e["engine"]["chosen_on_all"])
-    L += ["", f"Per set, u = 0.7 -> u = {u1} (% within 0.025 / 0.05, runs per pair):", "",
-          "| set | pairs | u = 0.7 | u = " + u1 + " |", "|---|---|---|---|"]
+    if eng["chosen_on_all"] != UNSURE:
+        L += ["", f"With this stop's init and run choice the same rule picks u = {eng['chosen_on_all']} on all pairs and "
+              f"{sorted({v['unsure'] for v in eng['loco'].values()})} class by class, not the shipped {UNSURE}: the "
+              f"gain is {eng['per_threshold'][str(eng['chosen_on_all'])]['within_0.05'] - eng['per_threshold'][str(UNSURE)]['within_0.05']:.2f} "
+              f"point within 0.05 pooled for {eng['per_threshold'][str(eng['chosen_on_all'])]['runs'] - eng['per_threshold'][str(UNSURE)]['runs']:.2f} "
+              "more runs per pair. `UNSURE` is not changed at this stop (its tests and the figures below are for "
+              f"{UNSURE}); the next stop decides."]
+    # the same replay (u = 0.8, the ranking alone) with the code before this stop's init change (5f8d25c):
+    # stop 10's rows for the development and stress pairs, this stop's first rows for the 30 more SCAPE pairs
+    before = {"scape": (60.0, 75.1), "scape-extra": (72.5, 89.0), "stress-coarse": (58.2, 78.1),
+              "stress-fine": (81.5, 95.6), "stress-noisy": (79.3, 93.7), "stress-remeshed": (80.6, 95.2),
+              "tosca": (81.2, 94.9)}
+    u1 = str(UNSURE)
+    L += ["", f"Per set at u = {u1}, before this stop's init and run choice (the code at `5f8d25c`, the same replay) "
+          "-> now (% within 0.025 / 0.05, runs per pair):", "",
+          "| set | pairs | before | now |", "|---|---|---|---|"]
     for name, v in eng["per_set"].items():
-        a, b = v[u0], v[u1]
+        b = v[u1]
         pairs = sum(r["set"] == name for r in e["rows"])
-        L.append(f"| {name} | {pairs} | {a['within_0.025']:.1f} / {a['within_0.05']:.1f}, {a['runs']:.2f} | "
-                 f"{b['within_0.025']:.1f} / {b['within_0.05']:.1f}, {b['runs']:.2f} |")
-    c07, c08 = conf["per_threshold"]["0.7"], conf["per_threshold"]["0.8"]
-    L += ["", "Which run to keep: ranking confident runs by confidence instead of by pullback residual scores "
-          f"{c07['within_0.05']:.2f} / {c08['within_0.05']:.2f} % within 0.05 at u = 0.7 / 0.8 (residual: "
-          f"{eng['per_threshold']['0.7']['within_0.05']:.2f} / {eng['per_threshold']['0.8']['within_0.05']:.2f}). Per set "
-          f"at u = {u1} (residual -> confidence): " + ", ".join(
-              f"{name} {v[u1]['within_0.05']:.2f} -> {conf['per_set'][name][u1]['within_0.05']:.2f}"
-              for name, v in eng["per_set"].items()) + ". The gain is SCAPE's, where a body turned front to back has the "
-          "lower residual; elsewhere the two rules are within a fraction of a point. Chosen on the other classes, SCAPE "
-          "would be ranked by the residual (the joint leave-one-class-out choice of rule and u gives SCAPE the residual), "
-          "so the change is not supported by the classes it would have to generalise from, and the engine keeps the "
-          "residual. "
-          "The final confidence of an adaptive match (with the agreement of its runner-up runs) is not replayed: the "
-          "flags above are the single-run and before-this-stop figures.", ""]
+        was = before.get(name)
+        L.append(f"| {name} | {pairs} | " + (f"{was[0]:.1f} / {was[1]:.1f}" if was else "-") +
+                 f" | {b['within_0.025']:.1f} / {b['within_0.05']:.1f}, {b['runs']:.2f} |")
+    f = e.get("flags")
+    if f is None:
+        return L + [""]
+    names = {"engine": "`keep_run` (shipped)", "residual": "residual alone (before)", "confidence": "confidence",
+             "wks": "descriptor distance alone"}
+    L += ["", f"Which run to keep, and what the user is told, at u = {f['unsure']}. *Silent*: wrong and not flagged; "
+          f"the final confidence is the kept run's times its agreement with the other confident runs of the init's "
+          f"starts, as the engine computes it, flagged below LOW = {LOW}. Per set: % within 0.05, wrong, silent, right "
+          "maps flagged:", "",
+          "| rule | " + " | ".join(sets) + " | all |", "|---|" + "---|" * (len(sets) + 1)]
+    for rank, label in names.items():
+        v = f["variants"][f"{rank}/init"]
+        L.append(f"| {label} | " + " | ".join(
+            f"{v[s]['within_0.05']:.1f}, {v[s]['wrong']}, {v[s]['silent']}, {v[s]['right_flagged']}" for s in sets + ["all"]) + " |")
+    parted = f.get("parted", {}).get("engine", {})
+    L += ["", "Where `keep_run` parts from the residual alone (pairs whose kept run differs, per class; better / worse: "
+          "the kept map becomes right / wrong): " + (", ".join(
+              f"{c} {d['pairs']} ({d['better']} better, {d['worse']} worse)" for c, d in sorted(parted.items())) or "none")
+          + ". Leave one class out, the rule each class would get from the others' mean % within 0.05 (ties go to the "
+          "residual, the rule before): " + ", ".join(f"{c} {v['rank']}" for c, v in sorted(f["loco_rank"].items())) + ".",
+          ""]
     return L
 
 
 def rerun_section(bench: Path) -> list[str]:
-    """Headline rows re-measured with this stop's code (``icskm bench``), beside the figures they replace."""
+    """Headline rows re-measured with this stop's code (``icskm bench``, OUT/tosca_<preset>_rerun), beside the
+    figures they replace."""
     before = {"thorough": (82.6, 95.0, 99.2, 99.8)}  # the top table's rows, measured before adaptive effort
     L = []
     for preset, old in before.items():
-        s = load_json(bench / f"tosca_{preset}_s10" / "summary.json")
+        s = load_json(bench / f"tosca_{preset}_rerun" / "summary.json")
         if s is None or s["pairs"] != 45:
+            L += [f"`{preset}` on the 45 TOSCA pairs was not re-measured with this stop's code (last measured at stop "
+                  "10, before this stop's init change and `keep_run`: 82.7 / 95.0 / 99.3 / 99.8 within 0.025 / 0.05 / "
+                  "0.1 / 0.15).", ""]
             continue
         p = s["pooled"]
-        new = [p[f"within_{t}"] for t in ("0.025", "0.05", "0.1", "0.15")]
+        new = [round(p[f"within_{t}"], 1) for t in ("0.025", "0.05", "0.1", "0.15")]
+        worse = [t for t, a, b in zip(("0.025", "0.05", "0.1", "0.15"), new, old) if a < b]
         L += [f"`{preset}` on the 45 TOSCA pairs (automatic init), re-measured with this stop's code (`icskm bench "
               f"--preset {preset} --jobs 2`): " + " / ".join(f"{v:.1f}" for v in new) + " within 0.025 / 0.05 / 0.1 / "
               "0.15, against " + " / ".join(f"{v:.1f}" for v in old) + " in the table at the top (before adaptive "
-              f"effort); mean error {p['mean']:.4f}. The issue's floor (not worse than before) holds.", ""]
+              f"effort); mean error {p['mean']:.4f}. " + (
+                  "The issue's floor (not worse than before) holds." if not worse else
+                  "Below the issue's floor (not worse than before) within " + ", ".join(worse) + "."), ""]
     return L
 
 
@@ -285,5 +318,21 @@ def write(bench: Path) -> None:
     replace_block(BEGIN, END, block(bench), "generalisation")
 
 
+def write_effort(bench: Path) -> None:
+    """Only the *Adaptive effort* section (with the re-measured rows), up to the next heading: for a stop that
+    re-measured it alone (the other sections' outputs need not be at hand)."""
+    from icskm_core.io import atomic_write_text
+
+    path = ROOT / "BENCHMARKS.md"
+    lines = path.read_text().split("\n")
+    head = next(i for i, ln in enumerate(lines) if ln.startswith("## Adaptive effort"))
+    end = next(i for i in range(head + 1, len(lines)) if lines[i].startswith("## ") or lines[i] == END)
+    new = effort_section(bench) + rerun_section(bench)
+    if not new:
+        raise SystemExit(f"no effort summary under {bench}")
+    atomic_write_text(path, "\n".join(lines[:head] + new + lines[end:]))
+
+
 if __name__ == "__main__":
-    write(Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "bench-out"))
+    out = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "bench-out")
+    write_effort(out) if "--only-effort" in sys.argv else write(out)

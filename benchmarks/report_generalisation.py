@@ -181,17 +181,6 @@ def rerun_section(bench: Path) -> list[str]:
     return L
 
 
-def _effort_tosca(bench: Path) -> str:
-    e = load_json(bench / "effort" / "summary_default_runs-3.json")
-    if e is None:
-        return ""
-    from icskm_core.confidence import UNSURE
-
-    t = e["engine"]["per_set"]["tosca"][str(UNSURE)]
-    return (f"; with it (`UNSURE` = {UNSURE}), replayed exactly from every run: {t['within_0.025']:.1f} / "
-            f"{t['within_0.05']:.1f} within 0.025 / 0.05 (section *Adaptive effort*)")
-
-
 def _truth_isometry(bench: Path) -> list[str]:
     """Why cat and dog stop short of 99 % at 50 landmarks: their truth itself changes distances."""
     rows = load_json(bench / "truth_isometry.json")
@@ -302,14 +291,14 @@ def block(bench: Path) -> str:
     docs = ROOT / "docs"
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", f"_The sections below were measured on {machine()}, the runs two at a time (seconds are not "
-         "speed figures), at the last two stops; the maps of the paths they measure did not change between the code "
-         "that measured them and the committed code (checked bit for bit at the last stop), except where the "
-         "adaptive-effort rule of this stop applies: the confidence section's figures for the preset as shipped "
-         "before it say so, and the *Adaptive effort* section replays the current rule. Rows above this block that use landmarks (the "
-         "5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became constraints, "
-         "and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet. The `default` "
-         "automatic-init figures before this stop's effort rule are re-measured below (80.6 / 94.4 / 99.0 on the 45 "
-         "TOSCA pairs)" + _effort_tosca(bench) + "._", ""]
+         "speed figures). The *Adaptive effort* section was re-measured at stop 11 with the committed code (the "
+         "automatic init turns mirror images around; `pipeline.keep_run` chooses between disagreeing runs). The other "
+         "sections were measured at stops 9 and 10: the confidence section's single runs and its preset-as-shipped runs "
+         "use the automatic init as it was before stop 11 (on SCAPE mesh027 -> mesh005 it now starts right, so those "
+         "figures are not the current engine's there); the landmark sections run from landmark starts with one run "
+         "(`max_runs=1`), or warm-started once, which stop 11 did not change. Rows above this block that use landmarks "
+         "(the 5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became "
+         "constraints, and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet._", ""]
     L += confidence_section(bench, docs) + effort_section(bench) + rerun_section(bench) + landmark_sections(bench, docs)
     return "\n".join(L + [END])
 

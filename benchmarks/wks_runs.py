@@ -22,21 +22,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import data_dir  # noqa: E402
 
 
-def wks(evals, evecs, n: int = 32, k: int = 100):
-    import numpy as np
-
-    lam, phi = np.maximum(evals[1:k], 1e-12), evecs[:, 1:k]
-    e = np.linspace(np.log(lam[0]), np.log(lam[-1]), n)
-    sigma = 7 * (e[1] - e[0])
-    W = np.exp(-(e[None, :] - np.log(lam)[:, None]) ** 2 / (2 * sigma**2))
-    D = (phi**2) @ W / W.sum(0)[None, :]
-    return D / np.linalg.norm(D, axis=0)[None, :] * np.sqrt(len(D))
-
-
 def one_pair(root: Path, source: str, target: str) -> dict:
     import numpy as np
 
     from icskm_core import PRESETS, read_mesh
+    from icskm_core.descriptors import wks
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
     from icskm_core.geodesic import DistanceSolver
     from icskm_core.icskm import IterationState

@@ -109,6 +109,19 @@ def run_rows(fn, todo: list, jobs: int, rows_file, done: dict, key, line) -> Non
             print(f"[{i}/{len(todo)}] {line(r)}", file=sys.stderr)
 
 
+def per_pair_lines(one_pair) -> None:
+    """``script.py DATA SRC:TGT [SRC:TGT ...]``: ``one_pair(meshes folder, src, tgt)`` for each pair, one thread,
+    a JSON line each on stdout (the exploration scripts' command line)."""
+    import sys
+
+    from threadpoolctl import threadpool_limits
+
+    root = data_dir() / sys.argv[1] / "meshes"
+    with threadpool_limits(1):
+        for pair in sys.argv[2:]:
+            print(json.dumps(one_pair(root, *pair.split(":"))), flush=True)
+
+
 def load_json(p: Path):
     """A benchmark's JSON output, or None when it was not run."""
     p = Path(p)

@@ -16,12 +16,11 @@ Usage: python benchmarks/init_candidates.py DATA SRC:TGT [SRC:TGT ...]   (DATA: 
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir  # noqa: E402
+from _common import per_pair_lines  # noqa: E402
 
 
 def descriptors(spec, k: int, n: int = 16, kind: str = "wks"):
@@ -112,14 +111,5 @@ def one_pair(root: Path, source: str, target: str) -> dict:
             "truth": truth, "candidates": rows}
 
 
-def main() -> None:
-    from threadpoolctl import threadpool_limits
-
-    root = data_dir() / sys.argv[1] / "meshes"
-    with threadpool_limits(1):
-        for pair in sys.argv[2:]:
-            print(json.dumps(one_pair(root, *pair.split(":"))), flush=True)
-
-
 if __name__ == "__main__":
-    main()
+    per_pair_lines(one_pair)

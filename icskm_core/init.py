@@ -108,6 +108,7 @@ class Start:
     C: np.ndarray | None = None
     p2p: np.ndarray | None = None
     alternatives: tuple = ()
+    kind: str = ""  # how an automatic init found it ("signs", "block i,j", "mirror turned"), for the logs
 
     def runs(self, n: int) -> list["Start"]:
         """The starts of ``n`` runs: this one, then its alternatives, then this one again."""
@@ -149,7 +150,7 @@ def _alternatives(results: list[dict], best: dict, mesh_y, spec_x, spec_y, T: np
         im = images(r)
         if all(np.median(np.linalg.norm(im - other, axis=1)) > scale for other in kept):
             kept.append(im)
-            out.append(Start(C=np.array(r["C"])))
+            out.append(Start(C=np.array(r["C"]), kind=r["label"]))
     return tuple(out)
 
 
@@ -176,6 +177,9 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
        eigenvalue pairs may have mixed their eigenfunctions by a rotation no
        sign pattern expresses: their 2 x 2 blocks are tried at multiples of
        45 degrees.
+    5. Mirror-image finalists that fit nearly as well are turned around by the
+       target's coarse symmetry (:meth:`_Prober.turn_mirrors`) and join the
+       runner-up starts (``Start.alternatives``), never the chosen start.
 
     Orientation (:class:`OrientationProbe`) separates a map from its mirror image on intrinsically
     symmetric shapes; the kernel distortion ranks the orientation-preserving candidates, or, given
@@ -215,15 +219,16 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
         log.info("automatic init: no confident candidate (orientation %.2f); tried %d eigenspace rotations of pairs %s",
                  best["orientation"], len(results) - n0, pairs)
         best = select(results)
-    if pr.turn_mirrors(results, best, distortion_slack):
-        best = select(results)
-    start = Start(C=np.array(best["C"]), alternatives=_alternatives(results, best, mesh_y, spec_x, spec_y, pr.T_probe,
-                                                                    probe.rows, distortion_slack, confident))
+    turned_around = pr.turn_mirrors(results, best, distortion_slack)  # runner-up starts only: the runs decide
+    alternatives = _alternatives(results, best, mesh_y, spec_x, spec_y, pr.T_probe, probe.rows, distortion_slack,
+                                 confident)
+    start = Start(C=np.array(best["C"]), kind=best["label"], alternatives=alternatives)
     turned = _mirror_turn(results, best, mesh_y, spec_x, spec_y, probe, seed, confident, distortion_slack)
     if turned is not None:
         start, best = turned
     info = {"screened": len(screened), "mirrored_by_target_symmetry": turned is not None,
-            "alternatives": len(start.alternatives),
+            "mirrors_turned_around": turned_around, "alternatives": len(start.alternatives),
+            "alternative_kinds": [a.kind for a in start.alternatives],
             "candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"],
                             "distortion": r["distortion"], **({"isometry": r["isometry"]} if "isometry" in r else {})}
                            for r in results],
@@ -304,6 +309,10 @@ class _Prober:
         finalist was the body turned front to back; the right map was among the mirror images).  The target's
         symmetry ``S`` (:func:`~icskm_core.symmetry.coarse_symmetry`) composed with each distinct mirror image
         ``M`` (``C_S C_M``: ``S o M``) keeps orientation, and is probed like any other candidate.
+
+        The caller offers them as runner-up starts only: a turned-around candidate can fit the probe better
+        than the chosen one and still end worse after the full runs (TOSCA cat8 -> cat7: 82.4 against 93.8 %
+        within 0.05), so the runs and :func:`~icskm_core.pipeline.keep_run` choose.
         """
         from .symmetry import coarse_symmetry
 
@@ -358,4 +367,4 @@ def _mirror_turn(results, best, mesh_y, spec_x, spec_y, probe, seed, confident, 
         return None
     log.info("automatic init: the best fit was a mirror image (orientation %.2f); turned by the target's "
              "symmetry (orientation now %.2f)", lowest["orientation"], score)
-    return Start(p2p=p2p_mirror), lowest
+    return Start(p2p=p2p_mirror, kind="mirrored by the target's symmetry"), lowest

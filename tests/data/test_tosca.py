@@ -51,7 +51,8 @@ def test_automatic_init_finds_the_gorilla_left_right_function(data):
 def test_automatic_init_turns_a_mirror_image_around(data):
     """SCAPE mesh027 -> mesh005: the only orientation-preserving finalist of the sign patterns is the body
     turned front to back (0.4 % within 0.05, confidence 0.89 after the runs: silent), while the right map is
-    among the mirror images.  The target's coarse symmetry turns them around, and the init starts right."""
+    among the mirror images.  The target's coarse symmetry turns them around into a runner-up start, and the
+    runs choose between the starts: the kept map is right."""
     from icskm_core import compute_spectrum
     from icskm_core.init import automatic_start
 
@@ -59,9 +60,13 @@ def test_automatic_init_turns_a_mirror_image_around(data):
     Y = read_mesh(data / "scape/meshes/mesh005.off")
     sx, sy = compute_spectrum(X, 30), compute_spectrum(Y, 30)
     start, info = automatic_start(X, Y, sx, sy)  # ranked as the presets rank (kernel distortion)
-    assert any(c["kind"] == "mirror turned" for c in info["candidates"])
-    s = _score(X, Y, start.dense(sx, sy))
-    assert s["within_0.1"] >= 80, s
+    turned = [a for a in start.alternatives if a.kind == "mirror turned"]
+    assert turned and info["mirrors_turned_around"] >= 1, info["alternative_kinds"]
+    assert max(_score(X, Y, a.dense(sx, sy))["within_0.1"] for a in turned) >= 80
+
+    res = match(X, Y, PRESETS["default"], init="auto")
+    s = _score(X, Y, res.p2p_xy)
+    assert s["within_0.05"] >= 85, (s, res.init_info["restarts"])
 
 
 @pytest.mark.parametrize("src, tgt", [("mesh011", "mesh021"), ("mesh017", "mesh015")])

@@ -77,7 +77,7 @@ def run_one(task: dict) -> dict:
         truth = np.arange(X.n_vertices) if task["truth"] is None else read_map(task["truth"], X.n_vertices, Y.n_vertices)
         pts = ProtocolSamples.for_mesh(X).points
         solver = DistanceSolver(Y.V, Y.F)
-        runs, maps, spectra, last, n_alt, t = [], [], {}, None, 0, time.perf_counter()
+        runs, maps, spectra, last, n_alt, init, t = [], [], {}, None, 0, {}, time.perf_counter()
         rows = np.random.default_rng(0).choice(X.n_vertices, min(3000, X.n_vertices), replace=False)
         for ev in match_iter(X, Y, o, parallel=False, confidence=False):
             if isinstance(ev, SpectrumReady):
@@ -86,6 +86,9 @@ def run_one(task: dict) -> dict:
                 last = ev
             elif isinstance(ev, InitDone) and ev.name == "init":
                 n_alt = len(ev.start.alternatives)
+                init = {"kinds": [ev.start.kind] + [a.kind for a in ev.start.alternatives],
+                        "mirrors_turned_around": ev.info.get("mirrors_turned_around", 0),
+                        "mirrored_by_target_symmetry": ev.info.get("mirrored_by_target_symmetry", False)}
                 Wx, Wy = (wks(spectra[side].evals, spectra[side].evecs) for side in ("source", "target"))
             elif isinstance(ev, RunScored):
                 s = summarise(geodesic_errors(Y, last.p2p_xy, truth[pts], pts, solver=solver))
@@ -101,7 +104,7 @@ def run_one(task: dict) -> dict:
                 maps.append(p2p)
                 t = now
         runs_truth = float(np.mean(np.linalg.norm(Wx[rows] - Wy[truth[rows]], axis=1)))
-    return {**task, "runs_scored": runs, "truth_wks": runs_truth}
+    return {**task, "runs_scored": runs, "truth_wks": runs_truth, "init": init}
 
 
 def _engine_key(q: dict):

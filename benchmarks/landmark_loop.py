@@ -85,9 +85,16 @@ def main() -> None:
 
     fig = Figure(figsize=(5.5, 3.8), dpi=110)
     ax = fig.add_subplot()
+    classes = sorted({r["source"].rstrip("0123456789") for r in results})
+    per_class = len(results) > 10  # many pairs: one colour and one legend entry per class
+    labelled = set()
     for r in results:
-        ax.plot([s["landmarks"] for s in r["steps"]], [s["within_0.05"] for s in r["steps"]], marker="o", ms=3,
-                label=f"{r['source']} -> {r['target']}")
+        c = r["source"].rstrip("0123456789")
+        label = (None if c in labelled else c) if per_class else f"{r['source']} -> {r['target']}"
+        labelled.add(c)
+        ax.plot([s["landmarks"] for s in r["steps"]], [s["within_0.05"] for s in r["steps"]], marker="o",
+                ms=2 if per_class else 3, lw=0.8 if per_class else 1.5, label=label,
+                color=f"C{classes.index(c) % 10}" if per_class else None)
     ax.axhline(95, color="grey", lw=0.8, ls=":")
     ax.set_xlabel("landmarks added where the map was worst")
     ax.set_ylabel("% within 0.05")

@@ -6,7 +6,7 @@ OUT_DIR, writes the plots to ``docs/`` and replaces the block between the
 markers below in BENCHMARKS.md (``make_report.py`` calls it too, so a full
 regeneration keeps it).
 
-Usage: python benchmarks/report_generalisation.py OUT_DIR [--only-effort]
+Usage: python benchmarks/report_generalisation.py OUT_DIR [--only=effort,loop]
 """
 
 from __future__ import annotations
@@ -271,20 +271,53 @@ def landmark_sections(bench: Path, docs: Path) -> list[str]:
               f"{s['swapped_found']} / {s['swapped']} | {s['mirrored_found']} / {s['mirrored']} |", "",
               "A single landmark moved to its mirror partner changes its distances to the other landmarks little (only "
               "those on one side move): the check finds few of them. It reports; it never changes a map.", ""]
+    return L + loop_section(bench, docs)
+
+
+def _first_at(steps: list[dict], floor: float) -> int | None:
+    """The number of landmarks added after which the map first reaches ``floor`` % within 0.05 (None: never)."""
+    return next((s["landmarks"] for s in steps if s["within_0.05"] >= floor), None)
+
+
+def loop_section(bench: Path, docs: Path) -> list[str]:
     loop = load_json(bench / "landmark_loop" / "summary.json")
-    if loop is not None:
-        L += ["## The studio's loop: add a landmark where the map is worst, run again", "",
-              f"`benchmarks/landmark_loop.py`, `{loop['preset']}` preset: the automatic map, then ten times the worst "
-              "of the 1024 protocol samples becomes a landmark (with its true partner) and the match runs again, "
-              "warm-started from the map shown. % within 0.05 after each landmark:", "",
-              "| pair | " + " | ".join(str(i) for i in range(len(loop["pairs"][0]["steps"]))) + " |",
-              "|---|" + "---|" * len(loop["pairs"][0]["steps"])]
-        for r in loop["pairs"]:
-            L.append(f"| {r['source']} -> {r['target']} | " + " | ".join(f"{s['within_0.05']:.1f}" for s in r["steps"]) + " |")
-        L += [""] + _figure(bench / "landmark_loop" / "landmark_loop.png", docs, "landmark_loop.png",
-                            "% within 0.05 against landmarks added")
-        L.append("")
-    return L
+    if loop is None:
+        return []
+    pairs = loop["pairs"]
+    n = len(pairs[0]["steps"])
+    L = ["## The studio's loop: add a landmark where the map is worst, run again", "",
+         f"`benchmarks/landmark_loop.py`, `{loop['preset']}` preset, {len(pairs)} pairs: the automatic map, then "
+         f"{n - 1} times the worst of the 1024 protocol samples becomes a landmark (with its true partner) and the "
+         "match runs again, warm-started from the map shown. % within 0.05 after each landmark added; *to 95*: how "
+         "many landmarks had been added when the map first reached 95 % within 0.05.", ""]
+    firsts = [_first_at(r["steps"], 95.0) for r in pairs]
+    reached = [f for f in firsts if f is not None]
+    L += [f"{len(reached)} of {len(pairs)} pairs reach 95 % within 0.05 within {n - 1} landmarks"
+          + (f" (at most {max(reached)} needed)" if reached else "") + "; the largest fall from one landmark to the "
+          f"next: {max(max(a['within_0.05'] - b['within_0.05'] for a, b in zip(r['steps'], r['steps'][1:])) for r in pairs):.1f}"
+          " points.", ""]
+    by_class: dict[str, list] = {}
+    for r in pairs:
+        by_class.setdefault(r["source"].rstrip("0123456789"), []).append(r)
+    if len(by_class) < len(pairs):  # several pairs per class: the worst pair of each class at each step
+        L += ["The worst pair of each class after each landmark added:", "",
+              "| class | pairs | " + " | ".join(str(i) for i in range(n)) + " | to 95, worst |",
+              "|---|---|" + "---|" * (n + 1)]
+        for c, rs in by_class.items():
+            worst = [min(r["steps"][i]["within_0.05"] for r in rs) for i in range(n)]
+            f = [_first_at(r["steps"], 95.0) for r in rs]
+            L.append(f"| {c} | {len(rs)} | " + " | ".join(f"{w:.1f}" for w in worst)
+                     + f" | {'never' if None in f else max(f)} |")
+        L += ["", "<details><summary>Every pair</summary>", ""]
+    L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95 |", "|---|" + "---|" * (n + 1)]
+    for r, f in zip(pairs, firsts):
+        L.append(f"| {r['source']} -> {r['target']} | " + " | ".join(f"{s['within_0.05']:.1f}" for s in r["steps"])
+                 + f" | {'never' if f is None else f} |")
+    if len(by_class) < len(pairs):
+        L += ["", "</details>"]
+    L += [""] + _figure(bench / "landmark_loop" / "landmark_loop.png", docs, "landmark_loop.png",
+                        "% within 0.05 against landmarks added")
+    return L + [""]
 
 
 def block(bench: Path) -> str:
@@ -307,21 +340,29 @@ def write(bench: Path) -> None:
     replace_block(BEGIN, END, block(bench), "generalisation")
 
 
-def write_effort(bench: Path) -> None:
-    """Only the *Adaptive effort* section (with the re-measured rows), up to the next heading: for a stop that
-    re-measured it alone (the other sections' outputs need not be at hand)."""
+SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + rerun_section(bench)),
+            "loop": ("## The studio's loop", loop_section)}
+
+
+def write_sections(bench: Path, names: list[str]) -> None:
+    """Only the named sections (``SECTIONS``), each up to the next heading: for a stop that re-measured them alone
+    (the other sections' outputs need not be at hand)."""
     from icskm_core.io import atomic_write_text
 
     path = ROOT / "BENCHMARKS.md"
     lines = path.read_text().split("\n")
-    head = next(i for i, ln in enumerate(lines) if ln.startswith("## Adaptive effort"))
-    end = next(i for i in range(head + 1, len(lines)) if lines[i].startswith("## ") or lines[i] == END)
-    new = effort_section(bench) + rerun_section(bench)
-    if not new:
-        raise SystemExit(f"no effort summary under {bench}")
-    atomic_write_text(path, "\n".join(lines[:head] + new + lines[end:]))
+    for name in names:
+        heading, make = SECTIONS[name]
+        head = next(i for i, ln in enumerate(lines) if ln.startswith(heading))
+        end = next(i for i in range(head + 1, len(lines)) if lines[i].startswith("## ") or lines[i] == END)
+        new = make(bench, ROOT / "docs")
+        if not new:
+            raise SystemExit(f"no {name} summary under {bench}")
+        lines = lines[:head] + new + lines[end:]
+    atomic_write_text(path, "\n".join(lines))
 
 
 if __name__ == "__main__":
     out = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "bench-out")
-    write_effort(out) if "--only-effort" in sys.argv else write(out)
+    only = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--only=")), None)
+    write_sections(out, only.split(",")) if only else write(out)

@@ -72,7 +72,6 @@ def coarse_symmetry(mesh, spec: Spectrum, *, k0: int = 8, seed: int = 0, points:
     (not the identity) with the lowest kernel distortion.  Cheap enough (a second or two) to turn a
     pair's mirror-image candidates around (:func:`~icskm_core.init.automatic_start`).
     """
-    Phi, lam = spec.evecs, spec.evals
     k = min(20, spec.k)
     k0 = min(k0, k - 1)
     rng = np.random.default_rng(seed)
@@ -81,10 +80,7 @@ def coarse_symmetry(mesh, spec: Spectrum, *, k0: int = 8, seed: int = 0, points:
     opts = Options(k=k, iters=6, samples=500, k_start=k0 + 1, beta=0.1, method="icp", seed=seed)
     best = None
     for d in antisymmetric_candidates(spec, k0):
-        last = None
-        for last in iterate(Phi, Phi[T], lam, lam, None, opts, C_init=np.diag(d)):
-            pass
-        o, moved = _reverses(mesh, probe, T[map_from_C(last.C, Phi, Phi[T], rows=probe.rows)])
+        last, o, moved = _self_probe(mesh, spec, T, probe, opts, np.diag(d))
         if o <= -0.5 and moved > 0.5 and (best is None or last.distortion < best[0]):
             best = (last.distortion, np.array(last.C))
     return None if best is None else best[1]
@@ -208,9 +204,20 @@ def _reverses(mesh, probe, image) -> tuple[float, float]:
     return probe.score(mesh, image), moved
 
 
+def _self_probe(mesh, spec: Spectrum, T: np.ndarray, probe, opts: Options, C0: np.ndarray):
+    """A short ICP run of a self-map from ``C0`` against the vertices ``T``: ``(its last state, orientation, moved)``
+    (see :func:`_reverses`)."""
+    Phi, lam = spec.evecs, spec.evals
+    Phi_t = Phi[T]
+    last = None
+    for last in iterate(Phi, Phi_t, lam, lam, None, opts, C_init=C0):
+        pass
+    orientation, moved = _reverses(mesh, probe, T[map_from_C(last.C, Phi, Phi_t, rows=probe.rows)])
+    return last, orientation, moved
+
+
 def _candidates(mesh, spectrum, k, k0, probe, seed, probe_points):
     """Sign patterns of a self-map, screened then probed: ``(probed, their order, n screened, T_probe)``."""
-    Phi, lam = spectrum.evecs, spectrum.evals
     rng = np.random.default_rng(seed)
     T_screen = np.sort(rng.choice(mesh.n_vertices, size=min(4000, mesh.n_vertices), replace=False))
     # probes and orientation checks search a random subset of the vertices: they need the map's shape only
@@ -219,12 +226,8 @@ def _candidates(mesh, spectrum, k, k0, probe, seed, probe_points):
     probe_opts = Options(k=min(30, k), iters=10, samples=1000, k_start=min(k0 + 1, 30), beta=0.1, method="icp", seed=seed)
 
     def try_C(C0, screen):
-        T = T_screen if screen else T_probe
-        Phi_t = Phi[T]
-        last = None
-        for last in iterate(Phi, Phi_t, lam, lam, None, screen_opts if screen else probe_opts, C_init=C0):
-            pass
-        orientation, moved = _reverses(mesh, probe, T[map_from_C(last.C, Phi, Phi_t, rows=probe.rows)])
+        last, orientation, moved = _self_probe(mesh, spectrum, T_screen if screen else T_probe, probe,
+                                               screen_opts if screen else probe_opts, C0)
         return {"signs": np.diag(C0).copy(), "orientation": orientation, "distortion": last.distortion,
                 "moved": moved, "C": last.C, "C0": C0}
 

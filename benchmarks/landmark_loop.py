@@ -9,6 +9,7 @@ studio).  % within 0.05 after each step goes to
 ``OUT/landmark_loop/<pair>.json`` and a plot ``landmark_loop.png``.
 
 Usage: python benchmarks/landmark_loop.py OUT_DIR [--pairs FILE] [--steps 10] [--preset default] [--jobs 2]
+       [--stop-at 99]  (a pair stops once its map is that good: a user would stop there too)
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ def run_pair(task: dict) -> dict:
             steps.append({"landmarks": len(landmarks), "within_0.025": s["within_0.025"], "within_0.05": s["within_0.05"],
                           "confidence": res.confidence.value if res.confidence else None,
                           "exact": bool(all(res.p2p_xy[v] == v for v in landmarks))})
-            if step == task["steps"]:
-                break
+            if step == task["steps"] or s["within_0.05"] >= task.get("stop_at", 101.0):
+                break  # the user stops adding landmarks
             order = [int(v) for v in pts[np.argsort(-err)] if int(v) not in landmarks]
             landmarks.append(order[0])
             lm = np.array([[v, v] for v in landmarks])
@@ -64,12 +65,15 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--preset", default="default")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--stop-at", type=float, default=101.0,
+                    help="stop adding landmarks to a pair once its map reaches this %% within 0.05 (default: never)")
     a = ap.parse_args()
     root = data_dir() / a.data
     out = Path(a.out) / "landmark_loop"
     out.mkdir(parents=True, exist_ok=True)
     pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    tasks = [{"root": str(root), "source": s, "target": t, "steps": a.steps, "preset": a.preset} for s, t in pairs
+    tasks = [{"root": str(root), "source": s, "target": t, "steps": a.steps, "preset": a.preset,
+              "stop_at": a.stop_at} for s, t in pairs
              if not (out / f"{s}_to_{t}.json").exists()]
     with ProcessPoolExecutor(a.jobs) as pool:
         for fut in as_completed([pool.submit(run_pair, t) for t in tasks]):
@@ -77,7 +81,7 @@ def main() -> None:
             write_json(out / f"{r['source']}_to_{r['target']}.json", r)
             print(r["source"], r["target"], [s["within_0.05"] for s in r["steps"]], file=sys.stderr)
     results = [json.loads((out / f"{s}_to_{t}.json").read_text()) for s, t in pairs if (out / f"{s}_to_{t}.json").exists()]
-    write_json(out / "summary.json", {"machine": machine(), "preset": a.preset, "pairs": results})
+    write_json(out / "summary.json", {"machine": machine(), "preset": a.preset, "stop_at": a.stop_at, "pairs": results})
     import matplotlib
 
     matplotlib.use("Agg")

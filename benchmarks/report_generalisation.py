@@ -284,34 +284,42 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
     if loop is None:
         return []
     pairs = loop["pairs"]
-    n = len(pairs[0]["steps"])
+    n = max(len(r["steps"]) for r in pairs)
+    stop = loop.get("stop_at", 101.0)
+
+    def cell(r, i):
+        return f"{r['steps'][i]['within_0.05']:.1f}" if i < len(r["steps"]) else ""
+
     L = ["## The studio's loop: add a landmark where the map is worst, run again", "",
-         f"`benchmarks/landmark_loop.py`, `{loop['preset']}` preset, {len(pairs)} pairs: the automatic map, then "
-         f"{n - 1} times the worst of the 1024 protocol samples becomes a landmark (with its true partner) and the "
-         "match runs again, warm-started from the map shown. % within 0.05 after each landmark added; *to 95*: how "
-         "many landmarks had been added when the map first reached 95 % within 0.05.", ""]
+         f"`benchmarks/landmark_loop.py`, `{loop['preset']}` preset, {len(pairs)} pairs: the automatic map, then up "
+         f"to {n - 1} times the worst of the 1024 protocol samples becomes a landmark (with its true partner) and the "
+         "match runs again, warm-started from the map shown"
+         + (f"; a pair stops once its map reaches {stop:g} % within 0.05, as a user would (its later cells are empty)"
+            if stop <= 100 else "") + ". % within 0.05 after each landmark added; *to 95*: how many landmarks had "
+         "been added when the map first reached 95 % within 0.05.", ""]
     firsts = [_first_at(r["steps"], 95.0) for r in pairs]
     reached = [f for f in firsts if f is not None]
+    falls = [a["within_0.05"] - b["within_0.05"] for r in pairs for a, b in zip(r["steps"], r["steps"][1:])]
     L += [f"{len(reached)} of {len(pairs)} pairs reach 95 % within 0.05 within {n - 1} landmarks"
-          + (f" (at most {max(reached)} needed)" if reached else "") + "; the largest fall from one landmark to the "
-          f"next: {max(max(a['within_0.05'] - b['within_0.05'] for a, b in zip(r['steps'], r['steps'][1:])) for r in pairs):.1f}"
-          " points.", ""]
+          + (f" (at most {max(reached)} needed)" if reached else "")
+          + (f"; the largest fall from one landmark to the next: {max(falls):.1f} points" if falls else "") + ".", ""]
     by_class: dict[str, list] = {}
     for r in pairs:
         by_class.setdefault(r["source"].rstrip("0123456789"), []).append(r)
     if len(by_class) < len(pairs):  # several pairs per class: the worst pair of each class at each step
-        L += ["The worst pair of each class after each landmark added:", "",
+        L += ["The worst pair of each class after each landmark added (among its pairs still adding):", "",
               "| class | pairs | " + " | ".join(str(i) for i in range(n)) + " | to 95, worst |",
               "|---|---|" + "---|" * (n + 1)]
         for c, rs in by_class.items():
-            worst = [min(r["steps"][i]["within_0.05"] for r in rs) for i in range(n)]
+            worst = [min((r["steps"][i]["within_0.05"] for r in rs if i < len(r["steps"])), default=None)
+                     for i in range(n)]
             f = [_first_at(r["steps"], 95.0) for r in rs]
-            L.append(f"| {c} | {len(rs)} | " + " | ".join(f"{w:.1f}" for w in worst)
+            L.append(f"| {c} | {len(rs)} | " + " | ".join("" if w is None else f"{w:.1f}" for w in worst)
                      + f" | {'never' if None in f else max(f)} |")
         L += ["", "<details><summary>Every pair</summary>", ""]
     L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95 |", "|---|" + "---|" * (n + 1)]
     for r, f in zip(pairs, firsts):
-        L.append(f"| {r['source']} -> {r['target']} | " + " | ".join(f"{s['within_0.05']:.1f}" for s in r["steps"])
+        L.append(f"| {r['source']} -> {r['target']} | " + " | ".join(cell(r, i) for i in range(n))
                  + f" | {'never' if f is None else f} |")
     if len(by_class) < len(pairs):
         L += ["", "</details>"]

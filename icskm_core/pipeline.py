@@ -269,11 +269,17 @@ class _Matcher:
                                                                  min(DESCRIPTOR_ROWS, self.mesh_x.n_vertices), replace=False)
         self.n_runs, self.budget = o.restarts, max(o.restarts, o.max_runs)
         if not isinstance(self.init, str):
-            self.budget = self.n_runs  # a given map starts every run: more runs would start from it again
+            # a given map starts every run: more runs would start from it again; with 3 landmarks or more, the
+            # landmarks' own start is its runner-up (see initial_start)
+            self.budget = max(self.n_runs, 1 + self._warm_alternatives())
         self.scored = self.budget > 1
         # one orientation probe for the init, the runs and the confidence (the init's own is built alike)
         needed = self.scored or self.confidence or (isinstance(self.init, str) and self.init == "auto")
         self.probe = OrientationProbe(self.mesh_x, seed=o.seed) if needed else None
+
+    def _warm_alternatives(self) -> int:
+        """1 when a given map comes with 3 landmarks or more: the landmarks' own start is tried beside it."""
+        return int(not isinstance(self.init, str) and self.lm is not None and len(self.lm) >= 3)
 
     def _init_isometry(self):
         return self.isometry() if self.options.init_rank == "isometry" else None
@@ -283,17 +289,26 @@ class _Matcher:
         t = time.perf_counter()
         info: dict = {}
         if isinstance(init, np.ndarray):
-            start, info["kind"] = _init.Start(p2p=init if self.anchors is None else self.anchors.pin_xy(init)), "map"
+            # Landmarks placed on a map that is wrong everywhere (a body turned front to back) are pinned, but
+            # cannot pull the rest of it round: the landmarks' own start runs beside it, and the runs' ranking
+            # chooses (the studio's loop on SCAPE mesh021 -> mesh026: 15.5 % within 0.05 after 10 landmarks
+            # from the warm start alone).
+            landmark_start = (_init.Start(C=self._landmark_C(), kind="landmarks"),) if self._warm_alternatives() else ()
+            start = _init.Start(p2p=init if self.anchors is None else self.anchors.pin_xy(init), kind="map",
+                                alternatives=landmark_start)
+            info["kind"] = "map"
         elif init == "landmarks":
-            C0 = _init.landmark_fmap(self.mesh_x, self.mesh_y, sx, sy, self.lm,
-                                     distances=(self.anchors.D_x, self.anchors.D_y))
-            start, info["kind"] = _init.Start(C=C0), "landmarks"
+            start, info["kind"] = _init.Start(C=self._landmark_C(), kind="landmarks"), "landmarks"
         else:
             start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, sx, sy, seed=self.options.seed,
                                                 isometry=self._init_isometry(), probe=self.probe)
             info.update(auto, kind="auto")
         yield InitDone("init", info["kind"], time.perf_counter() - t, start=start, info=info)
         return start
+
+    def _landmark_C(self):
+        return _init.landmark_fmap(self.mesh_x, self.mesh_y, self.sx, self.sy, self.lm,
+                                   distances=(self.anchors.D_x, self.anchors.D_y))
 
     # ---------------------------------------------------------------- the runs
     def _residual(self, run_maps: "_RunMaps") -> float:
@@ -303,7 +318,8 @@ class _Matcher:
         """Restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
         with the next seeds (its probes are random too); after a landmark start, fresh automatic inits too
         (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6); a warm
-        start (a given map) starts each run the same way.  Past ``restarts``, more runs are made only while
+        start (a given map) starts each run the same way, its runner-up being the landmarks' own start when there
+        are 3 or more.  Past ``restarts``, more runs are made only while
         the best run is unsure (:meth:`_unsure`), up to ``max_runs`` (adaptive effort).  Returns the best
         ``(key, run, last state, maps, confidence)``, or None when runs are not scored."""
         o, n_runs = self.options, self.n_runs
@@ -328,9 +344,10 @@ class _Matcher:
             if run_start.C is not None:
                 run_options = run_options.starting_at(len(run_start.C))  # none of the signs the init fixed is dropped
             if run_start.p2p is None and o.bidirectional:
-                run_start = _init.Start(p2p=run_start.dense(self.sx, self.sy))  # its first target samples need a map
+                run_start = _init.Start(p2p=run_start.dense(self.sx, self.sy), kind=run_start.kind)  # its first samples need a map
             if n_runs > 1 or run > 0:
-                alt = ", the automatic init's runner-up" if 1 <= run <= len(start.alternatives) else ""
+                alt = ("" if not 1 <= run <= len(start.alternatives) else
+                       ", the landmarks' own start" if run_start.kind == "landmarks" else ", the automatic init's runner-up")
                 more = "" if run < n_runs else ", the best so far unsure"
                 yield RunStarted("restart", f"{run + 1}/{n_runs if run < n_runs else self.budget} "
                                             f"(seed {run_options.seed}{alt}{more})", 0.0, run=run)

@@ -85,3 +85,27 @@ def test_the_check_is_reported_in_the_result(pair):
     lm[[0, 5], 1] = lm[[5, 0], 1]
     res = match(X, Y, _small("default"), landmarks=lm, init="landmarks", cache=False, parallel=False)
     assert res.init_info["landmarks"]["inconsistent"] == [0, 5]
+
+
+def test_landmarks_on_a_map_wrong_everywhere_run_their_own_start(pair, monkeypatch):
+    """The studio's loop on a map wrong everywhere (SCAPE: a body turned front to back): landmarks placed on it
+    are pinned, but cannot pull the rest of it round.  With 3 or more, the landmarks' own start runs beside the
+    warm start, and the ranking keeps the right map."""
+    import icskm_core.pipeline as P
+    from icskm_core.geodesic import farthest_point_sampling
+
+    X, Y = pair  # one triangulation bent: the truth is the identity
+    src = farthest_point_sampling(X.V, 5)
+    lm = np.stack([src, src], 1)
+    wrong = np.roll(np.arange(X.n_vertices), 57)
+
+    def error(res):
+        return np.median(np.linalg.norm(Y.V[res.p2p_xy] - Y.V, axis=1)) / np.sqrt(Y.area)
+
+    res = match(X, Y, _small("default"), landmarks=lm, init=wrong, cache=False, parallel=False)
+    runs = res.init_info["restarts"]
+    assert len(runs) == 2 and res.init_info["kept_run"] == 1, runs
+    np.testing.assert_array_equal(res.p2p_xy[src], src)
+    monkeypatch.setattr(P._Matcher, "_warm_alternatives", lambda self: 0)  # the warm start alone, as before
+    alone = match(X, Y, _small("default"), landmarks=lm, init=wrong, cache=False, parallel=False)
+    assert error(res) < 0.2 * error(alone), (error(res), error(alone))  # measured: 0.04 against 0.37 sqrt(area)

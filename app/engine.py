@@ -31,23 +31,21 @@ from .events import (ConfidenceReady, EngineFailure, Evaluation, LandmarkReport,
 
 log = logging.getLogger(__name__)
 
-__all__ = ["frame_count", "frame_label", "match_events", "symmetry_events", "EngineProcess", "EngineFailure"]
+__all__ = ["frame_count", "iteration_label", "match_events", "symmetry_events", "EngineProcess", "EngineFailure"]
 
 
 def frame_count(opts) -> int:
-    """Frames a match run shows: every iteration of every run, the kept run (with restarts), the polish."""
+    """Frames a match is planned to show: every iteration of every run, the kept run (with restarts), the polish.
+    More runs can follow (adaptive effort; a warm start's landmark run): their frames come after, numbered on."""
     return opts.restarts * opts.iters + (opts.restarts > 1) + opts.polish
 
 
-def frame_label(opts, frame: int) -> str:
-    """What frame ``frame`` (1-based) of a run with ``opts`` shows, for the status line."""
-    n_it = opts.restarts * opts.iters
-    if frame <= n_it:
-        run, it = divmod(frame - 1, opts.iters)
-        return f"iteration {it + 1}/{opts.iters}" + (f" of run {run + 1}/{opts.restarts}" if opts.restarts > 1 else "")
-    if opts.restarts > 1 and frame == n_it + 1:
-        return "the best run kept"
-    return f"polish {frame - n_it - (opts.restarts > 1)}/{opts.polish}"
+def iteration_label(opts, run: int, iteration: int) -> str:
+    """What a frame of run ``run`` (0-based), iteration ``iteration`` (1-based) shows, for the status line."""
+    label = f"iteration {iteration}/{opts.iters}"
+    if opts.restarts > 1 or run > 0:
+        label += f" of run {run + 1}" + (f"/{opts.restarts}" if run < opts.restarts and opts.restarts > 1 else "")
+    return label
 
 
 class _Frames:
@@ -57,7 +55,8 @@ class _Frames:
         from icskm_core.distortion import LocalStretch
 
         self.source, self.opts, self.truth = source, opts, truth
-        self.n = frame_count(opts)
+        self.n = frame_count(opts)  # planned; more runs number on
+        self.shown = 0
         self.stretch = LocalStretch(target.V, target.area)
         self.bound = None  # geodesic distances on the source, once the truth is known (after the init)
         self.t0 = time.perf_counter()
@@ -67,13 +66,14 @@ class _Frames:
 
         self.bound = AnchorBound(self.source.V, self.source.F)
 
-    def __call__(self, frame, distortion, p2p_xy, p2p_yx, elapsed=None) -> MapFrame:
+    def __call__(self, label, distortion, p2p_xy, p2p_yx, elapsed=None) -> MapFrame:
+        self.shown += 1
         quality = self.stretch(self.source.V, self.source.area, p2p_yx)
         error = None
         if self.bound is not None:
             # target vertex y is shown with the source's texture at p2p_yx[y]; its true match is truth_yx[y]
             error = self.bound.between(p2p_yx, self.truth[1]) / np.sqrt(self.source.area)
-        return MapFrame(frame, self.n, frame_label(self.opts, frame), float(distortion), p2p_xy, p2p_yx,
+        return MapFrame(self.shown, max(self.n, self.shown), label, float(distortion), p2p_xy, p2p_yx,
                         time.perf_counter() - self.t0 if elapsed is None else elapsed, quality, error)
 
 
@@ -91,7 +91,6 @@ def match_events(source, target, opts, pairs, init, truth=None, evaluate=False):
     spectra, landmark_anchors = [], []
     frames = _Frames(source, target, opts, truth)
     last_distortion, last_map, run = float("nan"), None, 0
-    after_runs = opts.restarts * opts.iters + (opts.restarts > 1)  # frames before the polish
     for ev in match_iter(source, target, opts, landmarks=pairs if len(pairs) else None, init=init):
         if isinstance(ev, IterationState):
             if len(spectra) == 2:  # the display needs every iteration's dense maps: the fast search
@@ -100,15 +99,15 @@ def match_events(source, target, opts, pairs, init, truth=None, evaluate=False):
             else:
                 p2p_xy, p2p_yx = ev.maps()
             last_distortion, last_map = ev.distortion, p2p_xy
-            yield frames(run * opts.iters + ev.iteration, ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
+            yield frames(iteration_label(opts, run, ev.iteration), ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
             continue
         if isinstance(ev, P.RunSelected):  # the kept run's maps come back as a frame of their own
             last_distortion, last_map = ev.state.distortion, ev.maps[0]
             yield Progress(ev.name, f"{ev.name}: {ev.detail}")
-            yield frames(after_runs, ev.state.distortion, *ev.maps)
+            yield frames("the best run kept", ev.state.distortion, *ev.maps)
         elif isinstance(ev, P.PolishStep):  # both maps refined on every vertex
             last_map = ev.state.p2p_xy
-            yield frames(after_runs + ev.state.iteration, last_distortion, ev.state.p2p_xy, ev.state.p2p_yx)
+            yield frames(f"polish {ev.state.iteration}/{opts.polish}", last_distortion, ev.state.p2p_xy, ev.state.p2p_yx)
         elif isinstance(ev, P.ConfidenceReady):
             yield ConfidenceReady(ev.confidence)
         elif isinstance(ev, P.AnchorsReady):  # which landmark pairs disagree with the others (icskm_core.anchors)

@@ -81,6 +81,8 @@ class RunControl:
         s = self.w.session
         if isinstance(e, ev.MapFrame):
             s.set_result(e.p2p_xy, e.p2p_yx, e.frame, e.distortion, e.elapsed, e.quality, e.error)
+            if e.n_frames > self.w.progress.maximum():  # a run more than planned (adaptive effort)
+                self.w.progress.setMaximum(e.n_frames)
             self.w.progress.setValue(e.frame)
             eta = e.elapsed / e.frame * (e.n_frames - e.frame)
             self._run_status = f"{e.label}  distortion {e.distortion:.3e}  elapsed {e.elapsed:.1f}s"
@@ -129,7 +131,7 @@ class RunControl:
             self.w.status.setText(f"run failed: {self.failure.text()}{kept}")
         elif self.w.last_error is None:
             n = len(s.frames)
-            done = n and n == frame_count(s.options)
+            done = n and s.confidence is not None  # the match's last phase came: it was not cancelled
             text = self._run_status + ("  done" if done else "  cancelled: last map kept")
             if s.evaluation is not None:
                 text += "\n" + s.evaluation.line()

@@ -34,9 +34,12 @@ def _kill_engine(w):
 
 
 def _run_to_end(w, qtbot):
+    # from the map shown with 3 landmarks or more, the landmarks' own start runs too, and one run is kept
+    warm = w.session.p2p_xy is not None and len(w.session.landmark_array()) >= 3
     with qtbot.waitSignal(w.run_finished, timeout=60000):
         qtbot.mouseClick(w.run_button, QtCore.Qt.MouseButton.LeftButton)
-    assert w.failure is None and len(w.session.frames) == 6
+    assert w.failure is None and len(w.session.frames) == (2 * 6 + 1 if warm else 6)
+    assert "done" in w.status.text() and "confidence" in w.status.text(), w.status.text()
 
 
 @pytest.mark.parametrize("when", ["preparation", "iterations", "final map"])

@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from app.engine import frame_count, frame_label
+from app.engine import frame_count, iteration_label
 from app.model import Session, demo_paths
 from app.state import Texture, same_triangulation
 from app.sessions import read_session, save_session
@@ -82,9 +82,10 @@ def test_the_truth_is_known_only_when_the_files_say_so_or_the_user_does(tmp_path
 def test_frame_labels_and_counts():
     o = PRESETS["thorough"]
     assert frame_count(o) == 3 * o.iters + 1 + o.polish
-    assert frame_label(o, 1) == f"iteration 1/{o.iters} of run 1/3"
-    assert frame_label(o, 3 * o.iters + 1) == "the best run kept"
-    assert frame_label(o, frame_count(o)) == f"polish {o.polish}/{o.polish}"
+    assert iteration_label(o, 0, 1) == f"iteration 1/{o.iters} of run 1/3"
+    d = PRESETS["default"]
+    assert iteration_label(d, 0, 2) == f"iteration 2/{d.iters}"
+    assert iteration_label(d, 1, 2) == f"iteration 2/{d.iters} of run 2"  # a run more than planned: no total
 
 
 def test_session_file_round_trip_without_a_display(tmp_path):

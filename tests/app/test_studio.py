@@ -80,14 +80,14 @@ def test_restarts_arrive_as_frames_and_the_kept_run_is_shown(window, qtbot):
 
 
 def test_frame_labels():
-    from app.engine import frame_count, frame_label
+    from app.engine import frame_count, iteration_label
     from icskm_core import Options
 
     o = Options(iters=3, restarts=2, polish=2)
     assert frame_count(o) == 9
-    assert [frame_label(o, i) for i in (1, 4, 7, 8, 9)] == [
-        "iteration 1/3 of run 1/2", "iteration 1/3 of run 2/2", "the best run kept", "polish 1/2", "polish 2/2"]
-    assert frame_label(Options(iters=3), 2) == "iteration 2/3" and frame_count(Options(iters=3, polish=1)) == 4
+    assert [iteration_label(o, r, i) for r, i in ((0, 1), (1, 1), (2, 3))] == [
+        "iteration 1/3 of run 1/2", "iteration 1/3 of run 2/2", "iteration 3/3 of run 3"]
+    assert iteration_label(Options(iters=3), 0, 2) == "iteration 2/3" and frame_count(Options(iters=3, polish=1)) == 4
 
 
 def test_presets_set_what_the_panel_does_not_show(window):

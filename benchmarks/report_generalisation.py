@@ -118,21 +118,32 @@ def effort_section(bench: Path) -> list[str]:
               f"point within 0.05 pooled for {eng['per_threshold'][str(eng['chosen_on_all'])]['runs'] - eng['per_threshold'][str(UNSURE)]['runs']:.2f} "
               "more runs per pair. `UNSURE` is not changed at this stop (its tests and the figures below are for "
               f"{UNSURE}); the next stop decides."]
-    # the same replay (u = 0.8, the ranking alone) with the code before this stop's init change (5f8d25c):
-    # stop 10's rows for the development and stress pairs, this stop's first rows for the 30 more SCAPE pairs
-    before = {"scape": (60.0, 75.1), "scape-extra": (72.5, 89.0), "stress-coarse": (58.2, 78.1),
+    else:
+        chosen = sorted({v["unsure"] for v in eng["loco"].values()})
+        L += ["", f"The same rule picks the shipped u = {UNSURE} on all pairs, and "
+              + (f"{chosen[0]} for every class." if len(chosen) == 1 else f"class by class {chosen}.")]
+    # the same replay at the shipped u with the code of stop 10 (5f8d25c, before the mirror turning and keep_run):
+    # stop 10's rows for the development and stress pairs, stop 11's first rows for the 30 more SCAPE pairs
+    stop10 = {"scape": (60.0, 75.1), "scape-extra": (72.5, 89.0), "stress-coarse": (58.2, 78.1),
               "stress-fine": (81.5, 95.6), "stress-noisy": (79.3, 93.7), "stress-remeshed": (80.6, 95.2),
               "tosca": (81.2, 94.9)}
     u1 = str(UNSURE)
-    L += ["", f"Per set at u = {u1}, before this stop's init and run choice (the code at `5f8d25c`, the same replay) "
-          "-> now (% within 0.025 / 0.05, runs per pair):", "",
-          "| set | pairs | before | now |", "|---|---|---|---|"]
+    prev = _previous_rows(bench)
+    prev_sets = _replayed(prev, UNSURE, "set") if prev else {}
+    L += ["", f"Per set at u = {u1} (% within 0.025 / 0.05; runs per pair), the same replay of the rows of the code at "
+          "stop 10 (`5f8d25c`)" + (f", of the previous code ({prev['label']})" if prev else "") + " and of this code:", "",
+          "| set | pairs | stop 10 | " + ("previous | " if prev else "") + "now |", "|---|---|---|" + ("---|" if prev else "") + "---|"]
     for name, v in eng["per_set"].items():
         b = v[u1]
         pairs = sum(r["set"] == name for r in e["rows"])
-        was = before.get(name)
-        L.append(f"| {name} | {pairs} | " + (f"{was[0]:.1f} / {was[1]:.1f}" if was else "-") +
-                 f" | {b['within_0.025']:.1f} / {b['within_0.05']:.1f}, {b['runs']:.2f} |")
+        was = stop10.get(name)
+        before = prev_sets.get(name)
+        L.append(f"| {name} | {pairs} | " + (f"{was[0]:.1f} / {was[1]:.1f}" if was else "-") + " | "
+                 + ((f"{before['within_0.025']:.1f} / {before['within_0.05']:.1f}, {before['runs']:.2f} | " if before
+                     else "- | ") if prev else "")
+                 + f"{b['within_0.025']:.1f} / {b['within_0.05']:.1f}, {b['runs']:.2f} |")
+    if prev:
+        L += _code_loco(prev, e, UNSURE)
     f = e.get("flags")
     if f is None:
         return L + [""]
@@ -157,6 +168,62 @@ def effort_section(bench: Path) -> list[str]:
     return L
 
 
+def _previous_rows(bench: Path) -> dict | None:
+    """The effort rows of the code before this stop's change (OUT/effort_before/: its rows and a LABEL file naming
+    the commit), for the comparison of the two codes; None when absent."""
+    import json
+
+    d = bench / "effort_before"
+    rows_file = d / "rows_default_runs-3.jsonl"
+    if not rows_file.exists():
+        return None
+    label = (d / "LABEL").read_text().strip() if (d / "LABEL").exists() else "the code before"
+    return {"label": label, "rows": [json.loads(ln) for ln in rows_file.read_text().splitlines() if ln.strip()]}
+
+
+def _replayed(prev: dict, unsure: float, by: str) -> dict:
+    """Mean % within 0.025 / 0.05 and runs per pair of the previous code's rows, per ``by`` (set or class)."""
+    from effort_policy import replay
+
+    out: dict = {}
+    for r in prev["rows"]:
+        kept, n = replay(r, unsure)
+        o = out.setdefault(r[by], {"within_0.025": 0.0, "within_0.05": 0.0, "runs": 0.0, "pairs": 0})
+        o["within_0.025"] += kept["within_0.025"]
+        o["within_0.05"] += kept["within_0.05"]
+        o["runs"] += n
+        o["pairs"] += 1
+    for o in out.values():
+        for k in ("within_0.025", "within_0.05", "runs"):
+            o[k] /= o["pairs"]
+    return out
+
+
+def _code_loco(prev: dict, e: dict, unsure: float) -> list[str]:
+    """This code against the previous one, leave one class out: each class gets the code whose mean % within 0.05
+    over the pairs both measured is higher on the other classes."""
+    from effort_policy import replay
+
+    key = lambda r: (r["set"], r["key"])  # noqa: E731
+    before = {key(r): r for r in prev["rows"]}
+    both = [(r, before[key(r)]) for r in e["rows"] if key(r) in before]
+    per: dict = {}
+    for now, was in both:
+        c = per.setdefault(now["class"], [0.0, 0.0, 0])
+        c[0] += replay(now, unsure)[0]["within_0.05"]
+        c[1] += replay(was, unsure)[0]["within_0.05"]
+        c[2] += 1
+    tot = [sum(v[i] for v in per.values()) for i in range(3)]
+    L = ["", f"This code against the previous one ({prev['label']}), leave one class out ({len(both)} pairs both "
+         "measured; each class gets the code whose mean % within 0.05 on the *other* classes is higher):", "",
+         "| class | pairs | previous | now | chosen on the others |", "|---|---|---|---|---|"]
+    for c, (a, b, n) in sorted(per.items()):
+        rest = tot[2] - n
+        pick = "now" if (tot[0] - a) / rest > (tot[1] - b) / rest else "previous"
+        L.append(f"| {c} | {n} | {b / n:.1f} | {a / n:.1f} | {pick} |")
+    return L
+
+
 def rerun_section(bench: Path) -> list[str]:
     """Headline rows re-measured with this stop's code (``icskm bench``, OUT/tosca_<preset>_rerun), beside the
     figures they replace."""
@@ -166,7 +233,7 @@ def rerun_section(bench: Path) -> list[str]:
         s = load_json(bench / f"tosca_{preset}_rerun" / "summary.json")
         if s is None or s["pairs"] != 45:
             L += [f"`{preset}` on the 45 TOSCA pairs was not re-measured with this stop's code (last measured at stop "
-                  "10, before this stop's init change and `keep_run`: 82.7 / 95.0 / 99.3 / 99.8 within 0.025 / 0.05 / "
+                  "10, before the init changes of stops 11 and 12 and `keep_run`: 82.7 / 95.0 / 99.3 / 99.8 within 0.025 / 0.05 / "
                   "0.1 / 0.15).", ""]
             continue
         p = s["pooled"]

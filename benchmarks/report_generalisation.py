@@ -395,18 +395,25 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
     return L + [""]
 
 
+def header() -> str:
+    """The block's first line: the machine, and which sections which stop's code measured."""
+    return (f"_The sections below were measured on {machine()}, the runs two at a time (seconds are not speed "
+            "figures). Re-measured at stop 12 with the committed code: *Adaptive effort* (a mirror image turned around "
+            "by the target's symmetry is only a runner-up start, never the chosen one) and *The studio's loop* (a warm "
+            "start with 3 landmarks or more also runs the landmarks' own start; 28 of the 45 TOSCA pairs, every cat, "
+            "centaur and david pair and 4 of the dog pairs, in `pairs.txt` order: the run was stopped for time). The other sections "
+            "were measured at stops 9 and 10: the confidence section's single runs and its preset-as-shipped runs use "
+            "the automatic init as it was before stop 11 (on SCAPE mesh027 -> mesh005 it now ends right, so those "
+            "figures are not the current engine's there); the landmark-count sections run from landmark starts with "
+            "one run (`max_runs=1`), which stops 11 and 12 did not change. Rows above this block that use landmarks "
+            "(the 5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became "
+            "constraints, and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet._")
+
+
 def block(bench: Path) -> str:
     docs = ROOT / "docs"
     docs.mkdir(exist_ok=True)
-    L = [BEGIN, "", f"_The sections below were measured on {machine()}, the runs two at a time (seconds are not "
-         "speed figures). The *Adaptive effort* section was re-measured at stop 11 with the committed code (the "
-         "automatic init turns mirror images around; `pipeline.keep_run` chooses between disagreeing runs). The other "
-         "sections were measured at stops 9 and 10: the confidence section's single runs and its preset-as-shipped runs "
-         "use the automatic init as it was before stop 11 (on SCAPE mesh027 -> mesh005 it now starts right, so those "
-         "figures are not the current engine's there); the landmark sections run from landmark starts with one run "
-         "(`max_runs=1`), or warm-started once, which stop 11 did not change. Rows above this block that use landmarks "
-         "(the 5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became "
-         "constraints, and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet._", ""]
+    L = [BEGIN, "", header()]
     L += confidence_section(bench, docs) + effort_section(bench) + rerun_section(bench) + landmark_sections(bench, docs)
     return "\n".join(L + [END])
 
@@ -434,6 +441,9 @@ def write_sections(bench: Path, names: list[str]) -> None:
         if not new:
             raise SystemExit(f"no {name} summary under {bench}")
         lines = lines[:head] + new + lines[end:]
+    first = lines.index(BEGIN) + 2  # the block's header says which stop measured which section
+    if lines[first].startswith("_The sections below were measured on"):
+        lines[first] = header()
     atomic_write_text(path, "\n".join(lines))
 
 

@@ -397,7 +397,8 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
 
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
-    return (f"_The sections below were measured on {machine()}, the runs two at a time (seconds are not speed "
+    return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
+            f"re-measured at stop 12, on {machine()}; the runs two at a time (seconds are not speed "
             "figures). Re-measured at stop 12 with the committed code: *Adaptive effort* (a mirror image turned around "
             "by the target's symmetry is only a runner-up start, never the chosen one) and *The studio's loop* (a warm "
             "start with 3 landmarks or more also runs the landmarks' own start; 28 of the 45 TOSCA pairs, every cat, "

@@ -108,7 +108,7 @@ class Start:
     C: np.ndarray | None = None
     p2p: np.ndarray | None = None
     alternatives: tuple = ()
-    kind: str = ""  # how an automatic init found it ("signs", "block i,j", "mirror turned"), for the logs
+    kind: str = ""  # where it came from ("signs", "block i,j", "mirror turned", "landmarks", "map"), for the logs
 
     def runs(self, n: int) -> list["Start"]:
         """The starts of ``n`` runs: this one, then its alternatives, then this one again."""

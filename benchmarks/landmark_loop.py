@@ -81,7 +81,8 @@ def main() -> None:
             write_json(out / f"{r['source']}_to_{r['target']}.json", r)
             print(r["source"], r["target"], [s["within_0.05"] for s in r["steps"]], file=sys.stderr)
     results = [json.loads((out / f"{s}_to_{t}.json").read_text()) for s, t in pairs if (out / f"{s}_to_{t}.json").exists()]
-    write_json(out / "summary.json", {"machine": machine(), "preset": a.preset, "stop_at": a.stop_at, "pairs": results})
+    write_json(out / "summary.json", {"machine": machine(), "preset": a.preset, "steps": a.steps, "stop_at": a.stop_at,
+                                      "pairs": results})
     import matplotlib
 
     matplotlib.use("Agg")

@@ -346,52 +346,113 @@ def _first_at(steps: list[dict], floor: float) -> int | None:
     return next((s["landmarks"] for s in steps if s["within_0.05"] >= floor), None)
 
 
+def _loop(d: Path) -> dict | None:
+    """A loop's summary (``landmark_loop.py``'s), with the LABEL naming its code when there is one."""
+    loop = load_json(d / "summary.json")
+    if loop is not None:
+        loop["label"] = (d / "LABEL").read_text().strip() if (d / "LABEL").exists() else None
+    return loop
+
+
+def _to_95(r: dict) -> str:
+    first = _first_at(r["steps"], 95.0)
+    return "never" if first is None else str(first)
+
+
+def _loop_figures(pairs: list[dict]) -> dict:
+    """Pairs that reach 95 % within 0.05, the most landmarks needed, the falls of more than 1 point."""
+    firsts = [_first_at(r["steps"], 95.0) for r in pairs]
+    falls = [a["within_0.05"] - b["within_0.05"] for r in pairs for a, b in zip(r["steps"], r["steps"][1:])]
+    reached = [f for f in firsts if f is not None]
+    return {"pairs": len(pairs), "reached": len(reached), "most": max(reached, default=None),
+            "falls": sum(f > 1.0 for f in falls), "largest": max([0.0] + falls)}
+
+
+def _loop_comparison(now: list[dict], before: dict) -> list[str]:
+    """The same loop with the previous code, per class: reached 95, landmarks needed, falls."""
+    prev = {(r["source"], r["target"]): r for r in before["pairs"]}
+    both = [r for r in now if (r["source"], r["target"]) in prev]
+    if not both:
+        return []
+    classes: dict[str, list] = {}
+    for r in both:
+        classes.setdefault(r["source"].rstrip("0123456789"), []).append(r)
+    L = [f"Against the same loop run with the code before ({before['label'] or 'unnamed'}), before -> now: pairs "
+         "that reach 95 % within 0.05, the most landmarks one of them needed, and the falls of more than 1 point "
+         "from one landmark to the next (the largest fall).", "",
+         "| class | pairs | reach 95 | most landmarks | falls > 1 point (largest) |", "|---|---|---|---|---|"]
+    rows = list(classes.items()) + [("all", both)] if 1 < len(classes) < len(both) else [("all", both)]
+    for c, rs in rows:
+        b, n = _loop_figures([prev[(r["source"], r["target"])] for r in rs]), _loop_figures(rs)
+        L.append(f"| {c} | {len(rs)} | {b['reached']} -> {n['reached']} | {b['most']} -> {n['most']} | "
+                 f"{b['falls']} ({b['largest']:.1f}) -> {n['falls']} ({n['largest']:.1f}) |")
+    return L + [""]
+
+
 def loop_section(bench: Path, docs: Path) -> list[str]:
-    loop = load_json(bench / "landmark_loop" / "summary.json")
+    loop = _loop(bench / "landmark_loop")
     if loop is None:
         return []
+    L = ["## The studio's loop: add a landmark where the map is worst, run again", ""]
+    L += _loop_set(loop, _loop(bench / "landmark_loop_before"), "the TOSCA pairs")
+    L += _figure(bench / "landmark_loop" / "landmark_loop.png", docs, "landmark_loop.png",
+                 "% within 0.05 against landmarks added") + [""]
+    scape = _loop(bench / "landmark_loop_scape")
+    if scape is not None:
+        L += ["### SCAPE pairs whose automatic map is wrong everywhere", "",
+              "The two SCAPE-extra pairs whose automatic map is turned front to back and not flagged (*Adaptive "
+              "effort*): the loop from that map.", ""]
+        L += _loop_set(scape, _loop(bench / "landmark_loop_scape_before"), "these pairs")
+    return L
+
+
+def _loop_set(loop: dict, before: dict | None, what: str) -> list[str]:
     pairs = loop["pairs"]
     n = max(len(r["steps"]) for r in pairs)
+    steps = loop.get("steps", n - 1)
     stop = loop.get("stop_at", 101.0)
 
     def cell(r, i):
         return f"{r['steps'][i]['within_0.05']:.1f}" if i < len(r["steps"]) else ""
 
-    L = ["## The studio's loop: add a landmark where the map is worst, run again", "",
-         f"`benchmarks/landmark_loop.py`, `{loop['preset']}` preset, {len(pairs)} pairs: the automatic map, then up "
-         f"to {n - 1} times the worst of the 1024 protocol samples becomes a landmark (with its true partner) and the "
-         "match runs again, warm-started from the map shown"
+    L = [f"`benchmarks/landmark_loop.py`, `{loop['preset']}` preset, {len(pairs)} pairs ({what}; {loop['machine']}): "
+         f"the automatic map, then up to {steps} times the worst of the 1024 protocol samples becomes a landmark (with "
+         "its true partner) and the match runs again, warm-started from the map shown"
          + (f"; a pair stops once its map reaches {stop:g} % within 0.05, as a user would (its later cells are empty)"
             if stop <= 100 else "") + ". % within 0.05 after each landmark added; *to 95*: how many landmarks had "
          "been added when the map first reached 95 % within 0.05.", ""]
-    firsts = [_first_at(r["steps"], 95.0) for r in pairs]
-    reached = [f for f in firsts if f is not None]
-    falls = [a["within_0.05"] - b["within_0.05"] for r in pairs for a, b in zip(r["steps"], r["steps"][1:])]
-    L += [f"{len(reached)} of {len(pairs)} pairs reach 95 % within 0.05 within {n - 1} landmarks"
-          + (f" (at most {max(reached)} needed)" if reached else "")
-          + (f"; the largest fall from one landmark to the next: {max(falls):.1f} points" if falls else "") + ".", ""]
+    f = _loop_figures(pairs)
+    L += [f"{f['reached']} of {len(pairs)} pairs reach 95 % within 0.05 within {steps} landmarks"
+          + (f" (at most {f['most']} needed)" if f["reached"] else "")
+          + f"; {f['falls']} fall{'s' * (f['falls'] != 1)} of more than 1 point from one landmark to the next"
+          + (f", the largest {f['largest']:.1f} points." if f["falls"] else "."), ""]
+    if before is not None:
+        L += _loop_comparison(pairs, before)
     by_class: dict[str, list] = {}
     for r in pairs:
         by_class.setdefault(r["source"].rstrip("0123456789"), []).append(r)
-    if len(by_class) < len(pairs):  # several pairs per class: the worst pair of each class at each step
+    grouped = 1 < len(by_class) < len(pairs)  # several classes, several pairs each: the worst of each class
+    if grouped:
         L += ["The worst pair of each class after each landmark added (among its pairs still adding):", "",
               "| class | pairs | " + " | ".join(str(i) for i in range(n)) + " | to 95, worst |",
               "|---|---|" + "---|" * (n + 1)]
         for c, rs in by_class.items():
             worst = [min((r["steps"][i]["within_0.05"] for r in rs if i < len(r["steps"])), default=None)
                      for i in range(n)]
-            f = [_first_at(r["steps"], 95.0) for r in rs]
+            fs = [_first_at(r["steps"], 95.0) for r in rs]
             L.append(f"| {c} | {len(rs)} | " + " | ".join("" if w is None else f"{w:.1f}" for w in worst)
-                     + f" | {'never' if None in f else max(f)} |")
+                     + f" | {'never' if None in fs else max(fs)} |")
         L += ["", "<details><summary>Every pair</summary>", ""]
-    L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95 |", "|---|" + "---|" * (n + 1)]
-    for r, f in zip(pairs, firsts):
+    prev = {} if before is None else {(r["source"], r["target"]): r for r in before["pairs"]}
+    was = " | before: to 95" if prev else ""
+    L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95" + was + " |", "|---|" + "---|" * (n + 1 + bool(prev))]
+    for r in pairs:
+        p = prev.get((r["source"], r["target"]))
+        fb = "" if not prev else " | " + ("" if p is None else _to_95(p))
         L.append(f"| {r['source']} -> {r['target']} | " + " | ".join(cell(r, i) for i in range(n))
-                 + f" | {'never' if f is None else f} |")
-    if len(by_class) < len(pairs):
+                 + f" | {_to_95(r)}{fb} |")
+    if grouped:
         L += ["", "</details>"]
-    L += [""] + _figure(bench / "landmark_loop" / "landmark_loop.png", docs, "landmark_loop.png",
-                        "% within 0.05 against landmarks added")
     return L + [""]
 
 

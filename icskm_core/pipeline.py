@@ -333,11 +333,6 @@ class _Matcher:
                 log.info("run %d of at most %d: %s", run + 1, self.budget,
                          f"the best so far is unsure ({best[4].value:.2f})" if unsure else "the init's runner-up start")
             run_options = replace(o, seed=o.seed + run)
-            if run_start.kind == "map":
-                # a given map is a dense, fine map: its runs refine it at the full k.  Grown again from
-                # k_start it is re-solved from its coarsest part and may land elsewhere (the studio's loop on
-                # TOSCA david1 -> david6: 94.5 % within 0.05, run again from itself 76.4 %)
-                run_options = replace(run_options, k_start=None)
             if run > len(start.alternatives) and isinstance(self.init, str) and self.init in ("auto", "landmarks"):
                 t = time.perf_counter()
                 run_start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, self.sx, self.sy, seed=run_options.seed,

@@ -109,23 +109,3 @@ def test_landmarks_on_a_map_wrong_everywhere_run_their_own_start(pair, monkeypat
     monkeypatch.setattr(P._Matcher, "_warm_alternatives", lambda self: 0)  # the warm start alone, as before
     alone = match(X, Y, _small("default"), landmarks=lm, init=wrong, cache=False, parallel=False)
     assert error(res) < 0.2 * error(alone), (error(res), error(alone))  # measured: 0.04 against 0.37 sqrt(area)
-
-
-def test_a_given_map_is_refined_at_the_full_k(pair):
-    """Run again from the map shown (the studio's loop): the given map's runs iterate at the full k.  Grown again
-    from k_start, a map is re-solved from its coarsest part and may land elsewhere (TOSCA david1 -> david6: its
-    automatic map, 94.5 % within 0.05, run again from itself 76.4 %; at the full k 93.4 %, and 95.2 % with one
-    landmark at its worst sample)."""
-    from icskm_core.icskm import IterationState
-    from icskm_core.pipeline import match_iter
-
-    X, Y = pair
-    o = _small("default")
-
-    def ks(init, lm):
-        return [ev.k for ev in match_iter(X, Y, o, landmarks=lm, init=init, cache=False, parallel=False)
-                if isinstance(ev, IterationState)]
-
-    assert ks("landmarks", np.array([[0, 0], [40, 40], [80, 80]]))[0] < o.k  # a landmark start grows k from k_start
-    warm = ks(np.arange(X.n_vertices), np.array([[0, 0], [40, 40]]))  # 2 landmarks: no runner-up start
-    assert warm and set(warm) == {o.k}, warm

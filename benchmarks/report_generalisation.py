@@ -459,15 +459,17 @@ def _loop_set(loop: dict, before: dict | None, what: str) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stop 12, on {machine()}; the runs two at a time (seconds are not speed "
-            "figures). Re-measured at stop 12 with the committed code: *Adaptive effort* (a mirror image turned around "
-            "by the target's symmetry is only a runner-up start, never the chosen one) and *The studio's loop* (a warm "
-            "start with 3 landmarks or more also runs the landmarks' own start; 28 of the 45 TOSCA pairs, every cat, "
-            "centaur and david pair and 4 of the dog pairs, in `pairs.txt` order: the run was stopped for time). The other sections "
+            f"re-measured at stops 12 and 13, on {machine()}; the runs two at a time (seconds are not speed "
+            "figures). Re-measured at stop 13 with the committed code: *The studio's loop* (a warm start's given map, "
+            "refined, is a candidate beside the runs; every TOSCA pair that needs a landmark and the two SCAPE pairs "
+            "turned front to back; the 27 TOSCA pairs whose automatic map already reaches 95 % within 0.05 add no "
+            "landmark, and their rows are stop 12's: the automatic path did not change, and its maps are identical). "
+            "Re-measured at stop 12: *Adaptive effort* (a mirror image turned around by the target's symmetry is only "
+            "a runner-up start, never the chosen one); the automatic path has not changed since. The other sections "
             "were measured at stops 9 and 10: the confidence section's single runs and its preset-as-shipped runs use "
             "the automatic init as it was before stop 11 (on SCAPE mesh027 -> mesh005 it now ends right, so those "
             "figures are not the current engine's there); the landmark-count sections run from landmark starts with "
-            "one run (`max_runs=1`), which stops 11 and 12 did not change. Rows above this block that use landmarks "
+            "one run (`max_runs=1`), which stops 11 to 13 did not change. Rows above this block that use landmarks "
             "(the 5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became "
             "constraints, and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet._")
 

@@ -128,10 +128,13 @@ class MatchResult:
     p2p_xy : (n_x,) int64 ndarray
     p2p_yx : (n_y,) int64 ndarray, or None when not asked for
     C : (k, k) ndarray
+        The kept run's functional map (``Phi_y[p2p_xy] C ~ Phi_x``); when a
+        warm start's given map, refined, is kept, that map's projection.
     history : list of dict
     timings : dict
         Seconds per phase: spectrum_source, spectrum_target, init,
-        iterations, final_map, polish (when asked), total.
+        iterations, final_map, polish (when asked), refine (a given map's
+        refinement, warm starts), total.
     options : Options
     init_info : dict
     confidence : Confidence or None
@@ -178,7 +181,9 @@ def match_iter(
     an :class:`~icskm_core.icskm.IterationState` per iteration; with
     ``options.restarts > 1``, each run of the iterations is framed by a
     ``restart`` and a ``candidate`` phase and the runs end with a ``select``
-    phase (the kept run); with ``options.polish``, then a ``maps`` phase (:class:`MapsReady`) and
+    phase (the kept run); from a given map (warm start), after the runs, the map given refined, one ``refine``
+    phase per iteration (:class:`PolishStep`), scored like a run and kept when more confident, and always a
+    ``select`` phase; with ``options.polish``, then a ``maps`` phase (:class:`MapsReady`) and
     one ``polish`` phase per refinement iteration (:class:`PolishStep`, holding a
     :class:`~icskm_core.refine.RefineState`).
 

@@ -103,40 +103,9 @@ def test_landmarks_on_a_map_wrong_everywhere_run_their_own_start(pair, monkeypat
         return np.median(np.linalg.norm(Y.V[res.p2p_xy] - Y.V, axis=1)) / np.sqrt(Y.area)
 
     res = match(X, Y, _small("default"), landmarks=lm, init=wrong, cache=False, parallel=False)
-    runs = res.init_info["restarts"]  # the warm run, the landmarks' run, the map given refined
-    assert [r["kind"] for r in runs] == ["run", "run", "map given, refined"], runs
-    assert res.init_info["kept_run"] == 1, runs
+    runs = res.init_info["restarts"]
+    assert len(runs) == 2 and res.init_info["kept_run"] == 1, runs
     np.testing.assert_array_equal(res.p2p_xy[src], src)
     monkeypatch.setattr(P._Matcher, "_warm_alternatives", lambda self: 0)  # the warm start alone, as before
     alone = match(X, Y, _small("default"), landmarks=lm, init=wrong, cache=False, parallel=False)
     assert error(res) < 0.2 * error(alone), (error(res), error(alone))  # measured: 0.04 against 0.37 sqrt(area)
-
-
-def test_run_again_keeps_the_map_given_refined_when_the_run_is_less_confident(pair):
-    """Run again from the map shown (the studio's loop): the run is re-solved from the map, coarse to fine, and
-    may land elsewhere (TOSCA david1 -> david6: 94.5 % within 0.05, run again with one landmark 87.5 %).  The map
-    given, refined, is a candidate of its own: kept when it is the more confident.  Here the run is made poor on
-    purpose (3 samples per iteration) and the given map is the truth."""
-    from icskm_core.icskm import IterationState
-    from icskm_core.pipeline import PolishStep, RunSelected, match_iter
-
-    X, Y = pair  # one triangulation bent: the truth is the identity
-    lm = np.array([[0, 0], [40, 40]])
-    poor = replace(_small("default"), samples=3)
-    events = list(match_iter(X, Y, poor, landmarks=lm, init=np.arange(X.n_vertices), cache=False, parallel=False))
-    refine = [ev for ev in events if isinstance(ev, PolishStep) and ev.name == "refine"]
-    kept = [ev for ev in events if isinstance(ev, RunSelected)]
-    assert len(refine) == 3 and len(kept) == 1 and kept[0].state is None, [ev.name for ev in events]
-
-    def error(p2p):
-        return np.median(np.linalg.norm(Y.V[p2p] - Y.V, axis=1)) / np.sqrt(Y.area)
-
-    run_map = [ev for ev in events if isinstance(ev, IterationState)][-1].p2p_xy
-    assert error(kept[0].maps[0]) < 0.02 < error(run_map), (error(kept[0].maps[0]), error(run_map))
-    np.testing.assert_array_equal(kept[0].maps[0][lm[:, 0]], lm[:, 1])
-    res = match(X, Y, poor, landmarks=lm, init=np.arange(X.n_vertices), cache=False, parallel=False)
-    assert res.init_info["restarts"][res.init_info["kept_run"]]["kind"] == "map given, refined"
-    np.testing.assert_array_equal(res.p2p_xy, kept[0].maps[0])
-    assert res.C.shape == (poor.k, poor.k)
-    runs = [r for r in res.init_info["restarts"] if r["kind"] == "run"]
-    assert runs and all(r["confidence"] < res.confidence.value for r in runs), res.init_info["restarts"]

@@ -368,24 +368,29 @@ def _loop_figures(pairs: list[dict]) -> dict:
             "falls": sum(f > 1.0 for f in falls), "largest": max([0.0] + falls)}
 
 
-def _loop_comparison(now: list[dict], before: dict) -> list[str]:
-    """The same loop with the previous code, per class: reached 95, landmarks needed, falls."""
-    prev = {(r["source"], r["target"]): r for r in before["pairs"]}
+def _falls(f: dict) -> str:
+    return f"{f['falls']} ({f['largest']:.1f})" if f["falls"] else "0"
+
+
+def _loop_comparison(now: list[dict], other: dict) -> list[str]:
+    """The same loop with other code (another stop's, a variant tried), per class: reached 95, landmarks needed,
+    falls."""
+    prev = {(r["source"], r["target"]): r for r in other["pairs"]}
     both = [r for r in now if (r["source"], r["target"]) in prev]
     if not both:
         return []
     classes: dict[str, list] = {}
     for r in both:
         classes.setdefault(r["source"].rstrip("0123456789"), []).append(r)
-    L = [f"Against the same loop run with the code before ({before['label'] or 'unnamed'}), before -> now: pairs "
-         "that reach 95 % within 0.05, the most landmarks one of them needed, and the falls of more than 1 point "
-         "from one landmark to the next (the largest fall).", "",
+    L = [f"The same loop run with {other['label'] or 'other code'} (left of each arrow) and with the code above "
+         "(right): pairs that reach 95 % within 0.05, the most landmarks one of them needed, and the falls of more "
+         "than 1 point from one landmark to the next (the largest of them).", "",
          "| class | pairs | reach 95 | most landmarks | falls > 1 point (largest) |", "|---|---|---|---|---|"]
     rows = list(classes.items()) + [("all", both)] if 1 < len(classes) < len(both) else [("all", both)]
     for c, rs in rows:
         b, n = _loop_figures([prev[(r["source"], r["target"])] for r in rs]), _loop_figures(rs)
-        L.append(f"| {c} | {len(rs)} | {b['reached']} -> {n['reached']} | {b['most']} -> {n['most']} | "
-                 f"{b['falls']} ({b['largest']:.1f}) -> {n['falls']} ({n['largest']:.1f}) |")
+        L.append(f"| {c} | {len(rs)} | {b['reached']} -> {n['reached']} | {b['most'] or '-'} -> {n['most'] or '-'} | "
+                 f"{_falls(b)} -> {_falls(n)} |")
     return L + [""]
 
 
@@ -394,7 +399,7 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
     if loop is None:
         return []
     L = ["## The studio's loop: add a landmark where the map is worst, run again", ""]
-    L += _loop_set(loop, _loop(bench / "landmark_loop_before"), "the TOSCA pairs")
+    L += _loop_set(loop, _loop(bench / "landmark_loop_other"), "the TOSCA pairs")
     L += _figure(bench / "landmark_loop" / "landmark_loop.png", docs, "landmark_loop.png",
                  "% within 0.05 against landmarks added") + [""]
     scape = _loop(bench / "landmark_loop_scape")
@@ -402,11 +407,12 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
         L += ["### SCAPE pairs whose automatic map is wrong everywhere", "",
               "The two SCAPE-extra pairs whose automatic map is turned front to back and not flagged (*Adaptive "
               "effort*): the loop from that map.", ""]
-        L += _loop_set(scape, _loop(bench / "landmark_loop_scape_before"), "these pairs")
+        L += _loop_set(scape, _loop(bench / "landmark_loop_scape_other"), "these pairs")
     return L
 
 
-def _loop_set(loop: dict, before: dict | None, what: str) -> list[str]:
+def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
+    """One set's loop (and the same loop with ``other`` code, OUT/landmark_loop*_other with a LABEL naming it)."""
     pairs = loop["pairs"]
     n = max(len(r["steps"]) for r in pairs)
     steps = loop.get("steps", n - 1)
@@ -426,8 +432,8 @@ def _loop_set(loop: dict, before: dict | None, what: str) -> list[str]:
           + (f" (at most {f['most']} needed)" if f["reached"] else "")
           + f"; {f['falls']} fall{'s' * (f['falls'] != 1)} of more than 1 point from one landmark to the next"
           + (f", the largest {f['largest']:.1f} points." if f["falls"] else "."), ""]
-    if before is not None:
-        L += _loop_comparison(pairs, before)
+    if other is not None:
+        L += _loop_comparison(pairs, other)
     by_class: dict[str, list] = {}
     for r in pairs:
         by_class.setdefault(r["source"].rstrip("0123456789"), []).append(r)
@@ -443,8 +449,8 @@ def _loop_set(loop: dict, before: dict | None, what: str) -> list[str]:
             L.append(f"| {c} | {len(rs)} | " + " | ".join("" if w is None else f"{w:.1f}" for w in worst)
                      + f" | {'never' if None in fs else max(fs)} |")
         L += ["", "<details><summary>Every pair</summary>", ""]
-    prev = {} if before is None else {(r["source"], r["target"]): r for r in before["pairs"]}
-    was = " | before: to 95" if prev else ""
+    prev = {} if other is None else {(r["source"], r["target"]): r for r in other["pairs"]}
+    was = " | other: to 95" if prev else ""
     L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95" + was + " |", "|---|" + "---|" * (n + 1 + bool(prev))]
     for r in pairs:
         p = prev.get((r["source"], r["target"]))
@@ -460,10 +466,10 @@ def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
             f"re-measured at stops 12 and 13, on {machine()}; the runs two at a time (seconds are not speed "
-            "figures). Re-measured at stop 13 with the committed code: *The studio's loop* (a warm start's given map, "
-            "refined, is a candidate beside the runs; every TOSCA pair that needs a landmark and the two SCAPE pairs "
-            "turned front to back; the 27 TOSCA pairs whose automatic map already reaches 95 % within 0.05 add no "
-            "landmark, and their rows are stop 12's: the automatic path did not change, and its maps are identical). "
+            "figures). Re-measured at stop 13: *The studio's loop*, now on all 45 TOSCA pairs (stop 12 ran 28 and was "
+            "stopped for time; stop 13 ran the other 17 with the same code, which is still the shipped code) and the "
+            "two SCAPE pairs turned front to back (stop 12's runs), beside the same loop with a variant tried at stop "
+            "13 and reverted (`ba7869e`). "
             "Re-measured at stop 12: *Adaptive effort* (a mirror image turned around by the target's symmetry is only "
             "a runner-up start, never the chosen one); the automatic path has not changed since. The other sections "
             "were measured at stops 9 and 10: the confidence section's single runs and its preset-as-shipped runs use "

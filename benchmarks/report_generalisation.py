@@ -354,6 +354,10 @@ def _loop(d: Path) -> dict | None:
     return loop
 
 
+def _by_pair(loop: dict) -> dict:
+    return {(r["source"], r["target"]): r for r in loop["pairs"]}
+
+
 def _to_95(r: dict) -> str:
     first = _first_at(r["steps"], 95.0)
     return "never" if first is None else str(first)
@@ -364,7 +368,7 @@ def _loop_figures(pairs: list[dict]) -> dict:
     firsts = [_first_at(r["steps"], 95.0) for r in pairs]
     falls = [a["within_0.05"] - b["within_0.05"] for r in pairs for a, b in zip(r["steps"], r["steps"][1:])]
     reached = [f for f in firsts if f is not None]
-    return {"pairs": len(pairs), "reached": len(reached), "most": max(reached, default=None),
+    return {"reached": len(reached), "most": max(reached, default=None),
             "falls": sum(f > 1.0 for f in falls), "largest": max([0.0] + falls)}
 
 
@@ -372,10 +376,9 @@ def _falls(f: dict) -> str:
     return f"{f['falls']} ({f['largest']:.1f})" if f["falls"] else "0"
 
 
-def _loop_comparison(now: list[dict], other: dict) -> list[str]:
-    """The same loop with other code (another stop's, a variant tried), per class: reached 95, landmarks needed,
-    falls."""
-    prev = {(r["source"], r["target"]): r for r in other["pairs"]}
+def _loop_comparison(now: list[dict], other: dict, prev: dict) -> list[str]:
+    """The same loop with other code (another stop's, a variant tried; ``prev``: its rows by pair), per class:
+    reached 95, landmarks needed, falls."""
     both = [r for r in now if (r["source"], r["target"]) in prev]
     if not both:
         return []
@@ -386,7 +389,7 @@ def _loop_comparison(now: list[dict], other: dict) -> list[str]:
          "(right): pairs that reach 95 % within 0.05, the most landmarks one of them needed, and the falls of more "
          "than 1 point from one landmark to the next (the largest of them).", "",
          "| class | pairs | reach 95 | most landmarks | falls > 1 point (largest) |", "|---|---|---|---|---|"]
-    rows = list(classes.items()) + [("all", both)] if 1 < len(classes) < len(both) else [("all", both)]
+    rows = (list(classes.items()) if 1 < len(classes) < len(both) else []) + [("all", both)]
     for c, rs in rows:
         b, n = _loop_figures([prev[(r["source"], r["target"])] for r in rs]), _loop_figures(rs)
         L.append(f"| {c} | {len(rs)} | {b['reached']} -> {n['reached']} | {b['most'] or '-'} -> {n['most'] or '-'} | "
@@ -432,8 +435,9 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
           + (f" (at most {f['most']} needed)" if f["reached"] else "")
           + f"; {f['falls']} fall{'s' * (f['falls'] != 1)} of more than 1 point from one landmark to the next"
           + (f", the largest {f['largest']:.1f} points." if f["falls"] else "."), ""]
+    prev = {} if other is None else _by_pair(other)
     if other is not None:
-        L += _loop_comparison(pairs, other)
+        L += _loop_comparison(pairs, other, prev)
     by_class: dict[str, list] = {}
     for r in pairs:
         by_class.setdefault(r["source"].rstrip("0123456789"), []).append(r)
@@ -449,7 +453,6 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
             L.append(f"| {c} | {len(rs)} | " + " | ".join("" if w is None else f"{w:.1f}" for w in worst)
                      + f" | {'never' if None in fs else max(fs)} |")
         L += ["", "<details><summary>Every pair</summary>", ""]
-    prev = {} if other is None else {(r["source"], r["target"]): r for r in other["pairs"]}
     was = " | other: to 95" if prev else ""
     L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95" + was + " |", "|---|" + "---|" * (n + 1 + bool(prev))]
     for r in pairs:

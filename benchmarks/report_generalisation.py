@@ -248,6 +248,66 @@ def rerun_section(bench: Path) -> list[str]:
     return L
 
 
+def _bench_pairs(run: Path) -> dict:
+    """Per-pair summaries of an ``icskm bench`` run (``run/pairs/*.json``), by pair."""
+    return {f.stem: load_json(f)["summary"] for f in sorted((run / "pairs").glob("*.json"))}
+
+
+def landmark_rerun_section(bench: Path) -> list[str]:
+    """ICSKM `default` (what ``icskm match --landmarks`` gives) against pyFM ZoomOut from the same 5 random
+    ground-truth landmarks on the 45 TOSCA pairs, re-measured with this stop's code (OUT/tosca_lm5_default_rerun,
+    OUT/tosca_pyfm_rerun): pooled, per class, and pair by pair (issue 15's floor: ahead on 80 % of the pairs)."""
+    ours, peer = bench / "tosca_lm5_default_rerun", bench / "tosca_pyfm_rerun"
+    so, sp = load_json(ours / "summary.json"), load_json(peer / "summary.json")
+    T = ("0.025", "0.05", "0.1", "0.15")
+
+    def pooled(s):
+        return " / ".join(f"{s['pooled'][f'within_{t}']:.1f}" for t in T)
+
+    if so is None or so["pairs"] != 45:
+        return ["The 5-landmark rows were not re-measured with this stop's code.", ""]
+    if sp is None:
+        peer_row = (80.5, 93.0, 98.0, 99.1)  # the table at the top: pyFM ZoomOut from the same 5 landmarks
+        behind = [t for t, v in zip(T, peer_row) if round(so["pooled"][f"within_{t}"], 1) < v]
+        return [f"From 5 random ground-truth landmarks (`icskm bench --init landmarks:5`), on the 45 TOSCA pairs, "
+                f"re-measured with this stop's code: ICSKM `default` (what `icskm match --landmarks` gives) "
+                f"{pooled(so)} within {' / '.join(T)}; mean error {so['pooled']['mean']:.4f}. The table at the top "
+                "has, from the same landmarks, ICSKM `accurate` 82.4 / 93.9 / 98.2 / 99.2 and `thorough` "
+                "82.7 / 95.2 / 99.1 / 99.8 (both at `03d4dc4`, before landmarks became constraints) and pyFM ZoomOut "
+                "80.5 / 93.0 / 98.0 / 99.1. pyFM was not run again: the landmark draw and its maps are unchanged, and "
+                "its 45 uncached eigensolves cost hours here. Pooled, `default` is "
+                + ("ahead of it at every threshold." if not behind else f"behind it at {', '.join(behind)}.")
+                + " Its per-pair figures were not at hand, so the pair-by-pair comparison is the landmark-count "
+                "section's, on six pairs.", ""]
+    a, b = _bench_pairs(ours), _bench_pairs(peer)
+    both = sorted(set(a) & set(b))
+
+    def at(keys, *ts):
+        return sum(all(a[k][f"within_{t}"] >= b[k][f"within_{t}"] for t in ts) for k in keys)
+
+    L = [f"From 5 random ground-truth landmarks (`icskm bench --init landmarks:5`, the same draw for both), on the "
+         f"{len(both)} TOSCA pairs, re-measured with this stop's code: ICSKM `default` (what `icskm match --landmarks` "
+         f"gives) {pooled(so)}, pyFM ZoomOut {pooled(sp)} within {' / '.join(T)}. Pair by pair, ICSKM at or ahead "
+         f"of pyFM at both 0.025 and 0.05 on {at(both, '0.025', '0.05')} of {len(both)} pairs "
+         f"({100 * at(both, '0.025', '0.05') / len(both):.0f} %; the issue's floor is 80 %), at 0.05 on "
+         f"{at(both, '0.05')}, at 0.025 on {at(both, '0.025')}.", "",
+         "| class | pairs | ICSKM `default` 0.025 / 0.05 | pyFM 0.025 / 0.05 | ICSKM at or ahead at both |",
+         "|---|---|---|---|---|"]
+    for c in sorted({k.split("_to_")[0].rstrip("0123456789") for k in both}):
+        keys = [k for k in both if k.split("_to_")[0].rstrip("0123456789") == c]
+
+        def mean(d, t):
+            return sum(d[k][f"within_{t}"] for k in keys) / len(keys)
+
+        L.append(f"| {c} | {len(keys)} | {mean(a, '0.025'):.1f} / {mean(a, '0.05'):.1f} | "
+                 f"{mean(b, '0.025'):.1f} / {mean(b, '0.05'):.1f} | {at(keys, '0.025', '0.05')} |")
+    behind = [k for k in both if a[k]["within_0.05"] < b[k]["within_0.05"]]
+    if behind:
+        L += ["", "Pairs where pyFM is ahead at 0.05 (ICSKM against pyFM, % within 0.05): " + ", ".join(
+            f"{k.replace('_to_', ' -> ')} {a[k]['within_0.05']:.1f} against {b[k]['within_0.05']:.1f}" for k in behind) + "."]
+    return L + [""]
+
+
 def _truth_isometry(bench: Path) -> list[str]:
     """Why cat and dog stop short of 99 % at 50 landmarks: their truth itself changes distances."""
     rows = load_json(bench / "truth_isometry.json")
@@ -468,8 +528,9 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 and 13, on {machine()}; the runs two at a time (seconds are not speed "
-            "figures). Re-measured at stop 13: *The studio's loop*, now on all 45 TOSCA pairs (stop 12 ran 28 and was "
+            f"re-measured at stops 12 to 14, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Re-measured at stop 14, with the shipped code (the engine unchanged since stop 12): `thorough` "
+            "and the 5-landmark `default` on the 45 TOSCA pairs (end of *Adaptive effort*). Re-measured at stop 13: *The studio's loop*, now on all 45 TOSCA pairs (stop 12 ran 28 and was "
             "stopped for time; stop 13 ran the other 17 with the same code, which is still the shipped code) and the "
             "two SCAPE pairs turned front to back (stop 12's runs), beside the same loop with a variant tried at stop "
             "13 and reverted (`ba7869e`). "
@@ -480,14 +541,17 @@ def header() -> str:
             "figures are not the current engine's there); the landmark-count sections run from landmark starts with "
             "one run (`max_runs=1`), which stops 11 to 13 did not change. Rows above this block that use landmarks "
             "(the 5-landmark rows, the non-isometric pairs) were measured at `03d4dc4`, before landmarks became "
-            "constraints, and the `accurate` and `thorough` rows before adaptive effort: they are not re-measured yet._")
+            "constraints, and the `accurate` and `thorough` rows before adaptive effort: stop 14 re-measured `thorough` "
+            "(automatic init) and the 5-landmark `default`, beside the rows they stand for (end of *Adaptive effort*); "
+            "the others are not re-measured yet._")
 
 
 def block(bench: Path) -> str:
     docs = ROOT / "docs"
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", header()]
-    L += confidence_section(bench, docs) + effort_section(bench) + rerun_section(bench) + landmark_sections(bench, docs)
+    L += (confidence_section(bench, docs) + effort_section(bench) + rerun_section(bench) + landmark_rerun_section(bench)
+          + landmark_sections(bench, docs))
     return "\n".join(L + [END])
 
 
@@ -495,7 +559,8 @@ def write(bench: Path) -> None:
     replace_block(BEGIN, END, block(bench), "generalisation")
 
 
-SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + rerun_section(bench)),
+SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + rerun_section(bench)
+                        + landmark_rerun_section(bench)),
             "loop": ("## The studio's loop", loop_section)}
 
 

@@ -16,7 +16,15 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["wks", "descriptor_distance"]
+__all__ = ["wks", "descriptor_distance", "DESCRIPTOR_ROWS", "compare_rows"]
+
+#: how many random source vertices two maps are compared at (the runs' ranking and the init's careful probe)
+DESCRIPTOR_ROWS = 3000
+
+
+def compare_rows(n_x: int, seed: int) -> np.ndarray:
+    """The source vertices two maps are compared at: ``DESCRIPTOR_ROWS`` of them (all if fewer), seeded."""
+    return np.random.default_rng(seed).choice(n_x, min(DESCRIPTOR_ROWS, n_x), replace=False)
 
 
 def wks(evals: np.ndarray, evecs: np.ndarray, *, n_energies: int = 32, k: int = 100, variance: float = 7.0) -> np.ndarray:

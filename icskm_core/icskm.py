@@ -69,7 +69,8 @@ class Options:
         random target vertices only (drawn once) instead of all of them: the
         nearest-neighbour step is the cost of an iteration, and the pairs only
         need to be close, not exact.  The returned C and the dense maps use
-        every vertex.  ``None``: always every vertex (the paper).
+        every vertex.  ``None``: always every vertex (the paper), searched
+        like the dense maps (``dense_nn``).
     dense_nn : {"exact", "ivf"}
         How the dense maps (every vertex) search: exact blocked GEMM, or an
         inverted file (:func:`~icskm_core.nn.nearest_ivf`), about 5-10 times
@@ -591,7 +592,10 @@ class _Sampler:
     def images(self, C: np.ndarray, S: np.ndarray):
         """``(Y_S, tri_img)``: the sample's images under ``C`` (and its triangles', for the filter)."""
         need = self.needed(S)
+        # among every target vertex the search is the dense maps' (an inverted file in the presets): the images
+        # of a triangle's corners stay as fine as the mesh, which the orientation filter needs
         img = map_from_C(C, self.Phi_x, self.Phi_y_nn, rows=need, anchors=self.anchors,
+                         method="exact" if self.nn_ids is not None else self.o.dense_nn,
                          rows_y=self.nn_ids if self.nn_ids is not None else np.arange(self.n_y))
         if self.nn_ids is not None:
             img = self.nn_ids[img]

@@ -16,6 +16,8 @@ __all__ = ["landmark_fmap", "automatic_start", "Start", "CONFIDENT", "DISTINCT"]
 
 #: two candidate maps are distinct when the median distance between their images exceeds this (sqrt(area) units)
 DISTINCT = 0.1
+#: the careful probe (:meth:`_Prober.careful`): eigenfunctions reached and iterations
+CAREFUL_K, CAREFUL_ITERS = 50, 10
 
 
 
@@ -156,7 +158,8 @@ def _alternatives(results: list[dict], best: dict, mesh_y, spec_x, spec_y, T: np
 
 def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
                     distortion_slack: float = 1.5, confident: float = CONFIDENT, n_finalists: int = 4, screen_points: int = 2000,
-                    probe_points: int = 12000, extend: int = 4, isometry=None, probe=None) -> tuple[Start, dict]:
+                    probe_points: int = 12000, extend: int = 4, isometry=None, probe=None,
+                    descriptors=None) -> tuple[Start, dict]:
     """Initial map with no landmarks.
 
     1. *Screen* every sign pattern of the first ``k0`` eigenfunctions (2^k0
@@ -180,12 +183,22 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
     5. Mirror-image finalists that fit nearly as well are turned around by the
        target's coarse symmetry (:meth:`_Prober.turn_mirrors`) and join the
        runner-up starts (``Start.alternatives``), never the chosen start.
+    6. The best-fitting mirror-image finalist's sign pattern is probed again,
+       carefully (:meth:`_Prober.careful_mirror`): a body whose torso the
+       short probes twist front to back reads as a mirror image although its
+       signs are the true map's.  If the careful probe keeps orientation, moves
+       away from the chosen start and keeps the multiscale descriptors better
+       than the chosen start probed alike, it becomes the first runner-up start.
 
     Orientation (:class:`OrientationProbe`) separates a map from its mirror image on intrinsically
     symmetric shapes; the kernel distortion ranks the orientation-preserving candidates, or, given
     ``isometry`` (an :class:`~icskm_core.confidence.IsometryProbe`), the share of geodesic distances
     each candidate's map keeps (a human turned front to back can fit a short probe's kernels as well
     as the true map, but it tears distances).
+
+    ``descriptors``: a callable returning ``(D_x, D_y, rows)``, the shapes' WKS
+    (:func:`~icskm_core.descriptors.wks`) and the source vertices to compare them at (the pipeline's, so
+    that the init and the runs' ranking read the same cue); computed here when needed if None.
 
     Returns ``(start, info)``: the chosen candidate's functional map (no dense map is built: the
     iterations need the images of their first sample only), or a dense map when the mirror image was
@@ -222,13 +235,16 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
     turned_around = pr.turn_mirrors(results, best, distortion_slack)  # runner-up starts only: the runs decide
     alternatives = _alternatives(results, best, mesh_y, spec_x, spec_y, pr.T_probe, probe.rows, distortion_slack,
                                  confident)
+    careful, careful_info = pr.careful_mirror(results, best, distortion_slack, descriptors)
+    if careful is not None:  # first: the runs' budget may not reach the last runner-up
+        alternatives = (Start(C=np.array(careful["C"]), kind=careful["label"]),) + alternatives
     start = Start(C=np.array(best["C"]), kind=best["label"], alternatives=alternatives)
     turned = _mirror_turn(results, best, mesh_y, spec_x, spec_y, probe, seed, confident, distortion_slack)
     if turned is not None:
         start, best = turned
     info = {"screened": len(screened), "mirrored_by_target_symmetry": turned is not None,
             "mirrors_turned_around": turned_around, "alternatives": len(start.alternatives),
-            "alternative_kinds": [a.kind for a in start.alternatives],
+            "alternative_kinds": [a.kind for a in start.alternatives], "careful_mirror": careful_info,
             "candidates": [{"signs": r["signs"].tolist(), "kind": r["label"], "orientation": r["orientation"],
                             "distortion": r["distortion"], **({"isometry": r["isometry"]} if "isometry" in r else {})}
                            for r in results],
@@ -246,7 +262,7 @@ class _Prober:
                  probe_points, confident):
         from .icskm import Options
 
-        self.mesh_y, self.spec_x, self.spec_y, self.probe, self.k0 = mesh_y, spec_x, spec_y, probe, k0
+        self.mesh_x, self.mesh_y, self.spec_x, self.spec_y, self.probe, self.k0 = mesh_x, mesh_y, spec_x, spec_y, probe, k0
         self.confident, self.seed = confident, seed
         rng = np.random.default_rng(seed)
         self.quick_probe = OrientationProbe(mesh_x, n_centres=100, per_centre=16, seed=seed)  # for the screening
@@ -335,6 +351,81 @@ class _Prober:
         log.info("automatic init: %d mirror image(s) turned around by the target's symmetry: orientation %s",
                  n, [round(r["orientation"], 2) for r in results[-n:]])
         return n
+
+    def careful(self, C0, label) -> dict:
+        """A short careful probe from the sign pattern ``C0``: the runs' kernels (``default``'s settings),
+        the sample's images searched among every target vertex (an inverted file), and the orientation filter
+        (:func:`~icskm_core.icskm.orientation_ok`), to ``CAREFUL_K`` eigenfunctions in ``CAREFUL_ITERS``
+        iterations.  Scored like :meth:`try_C`'s full probe.
+
+        The screening and the full probe search random subsets of the target, where a triangle's corners
+        land too far apart for its orientation to be read; between a body's front and back the kernels of
+        the first few dozen eigenfunctions barely differ, so those probes can settle on a map whose torso is
+        turned front to back while its limbs are right (SCAPE mesh021 -> mesh026: from the true map's own
+        signs, 37 % within 0.05 and orientation -0.7; carefully, 95 % and +0.96).
+        """
+        from .icskm import Options, iterate, map_from_C
+
+        C0 = np.asarray(C0)
+        k = min(CAREFUL_K, self.spec_x.k, self.spec_y.k)
+        opts = Options(k=k, iters=CAREFUL_ITERS, samples=2000, k_start=min(len(C0), k), beta=1.0, method="icskm",
+                       sampling="area", orientation_filter=True, nn_points=None, dense_nn="ivf", seed=self.seed)
+        last = None
+        for last in iterate(self.spec_x.evecs, self.spec_y.evecs, self.spec_x.evals, self.spec_y.evals, None, opts,
+                            C_init=C0[:k, :k], F_x=self.mesh_x.F, V_y=self.mesh_y.V, N_y=self.mesh_y.vertex_normals,
+                            mass_x=self.spec_x.mass):
+            pass
+        T, Phi_y = self.T_probe, self.spec_y.evecs[self.T_probe]
+        image = T[map_from_C(last.C, self.spec_x.evecs, Phi_y, rows=self.probe.rows)]
+        return {"signs": np.diag(C0).copy(), "label": label, "orientation": self.probe.score(self.mesh_y, image),
+                "distortion": last.distortion, "C": last.C, "C0": C0, "image": image}
+
+    def careful_mirror(self, results: list, best: dict, slack: float, descriptors) -> tuple[dict | None, dict]:
+        """Step 6: ``(candidate or None, what was found)``.
+
+        The best-fitting mirror-image finalist (within ``slack`` x the chosen one's distortion) gets a careful
+        probe (:meth:`careful`).  Most of the time it stays a mirror image and nothing changes.  When it comes
+        out keeping orientation and away from the chosen start (median distance of their images above
+        ``DISTINCT``), the two are a body and the same body turned front to back, and which is which cannot
+        be read from the kernels (the turned one can fit them better): the chosen start gets the same careful
+        probe, and the candidate that keeps the multiscale descriptors better
+        (:func:`~icskm_core.descriptors.descriptor_distance`, the cue that already decides between two such
+        runs, :func:`~icskm_core.pipeline.keep_run`) wins.  If it is the mirror's, it is returned: the
+        runner-up start, and the runs decide.  No threshold: one comparison of two numbers measured alike.
+        """
+        from .descriptors import compare_rows, descriptor_distance, wks
+        from .icskm import map_from_C
+
+        mirrors = [r for r in results if r["orientation"] <= -self.confident
+                   and r["distortion"] <= slack * best["distortion"] + 1e-12]
+        if not mirrors or "C0" not in best:
+            return None, {"probed": False}
+        m = self.careful(min(mirrors, key=lambda r: r["distortion"])["C0"], "mirror, careful")
+        info = {"probed": True, "orientation": round(float(m["orientation"]), 3)}
+        Vy = np.asarray(self.mesh_y.V)
+        moved = float(np.median(np.linalg.norm(Vy[m["image"]] - Vy[best["image"]], axis=1))) / np.sqrt(self.mesh_y.area)
+        info["moved"] = round(moved, 3)
+        if m["orientation"] < self.confident or moved <= DISTINCT:
+            return None, info
+        if descriptors is None:
+            rows = compare_rows(self.spec_x.evecs.shape[0], self.seed)
+            D_x, D_y = wks(self.spec_x.evals, self.spec_x.evecs), wks(self.spec_y.evals, self.spec_y.evecs)
+        else:
+            D_x, D_y, rows = descriptors()
+        b = self.careful(best["C0"], "chosen, careful")
+
+        def kept(r):
+            p2p = np.zeros(self.spec_x.evecs.shape[0], np.int64)
+            p2p[rows] = map_from_C(np.asarray(r["C"]), self.spec_x.evecs, self.spec_y.evecs, rows=rows, method="ivf")
+            return descriptor_distance(D_x, D_y, p2p, rows)
+
+        info["descriptors"] = [round(kept(m), 4), round(kept(b), 4)]  # the mirror's careful probe, the chosen one's
+        won = info["descriptors"][0] < info["descriptors"][1]
+        log.info("automatic init: the best mirror-image finalist, probed carefully, keeps orientation (%.2f) and "
+                 "moves %.2f from the chosen start; descriptors %.3f against the chosen start's %.3f: %s",
+                 m["orientation"], moved, *info["descriptors"],
+                 "the first runner-up start" if won else "dropped")
+        return (m if won else None), info
 
     def rotations(self, results: list) -> list:
         """Step 4: the 2 x 2 blocks of near-degenerate eigenvalue pairs at multiples of 45 degrees, from the

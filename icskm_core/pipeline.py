@@ -17,7 +17,7 @@ import numpy as np
 from . import init as _init
 from .anchors import Anchors, inconsistent_landmarks, landmark_anchors
 from .confidence import Confidence, IsometryProbe, map_agreement, map_confidence, with_agreement
-from .descriptors import descriptor_distance, wks
+from .descriptors import compare_rows, descriptor_distance, wks
 from .icskm import IterationState, Options, iterate
 from .orientation import CONFIDENT, OrientationProbe
 from .refine import bijective_refine_iter, pullback_residual
@@ -265,8 +265,7 @@ class _Matcher:
         self.isometry = _Lazy(lambda: IsometryProbe(self.mesh_x, self.mesh_y, seed=o.seed))
         self.descriptors = _Lazy(lambda: (wks(self.sx.evals, self.sx.evecs), wks(self.sy.evals, self.sy.evecs)))
         # the source vertices the runs are compared at (descriptors, agreement); the same draw as the benchmark's
-        self.compare_rows = np.random.default_rng(o.seed).choice(self.mesh_x.n_vertices,
-                                                                 min(DESCRIPTOR_ROWS, self.mesh_x.n_vertices), replace=False)
+        self.compare_rows = compare_rows(self.mesh_x.n_vertices, o.seed)
         self.n_runs, self.budget = o.restarts, max(o.restarts, o.max_runs)
         if not isinstance(self.init, str):
             # a given map starts every run: more runs would start from it again; with 3 landmarks or more, the
@@ -280,6 +279,10 @@ class _Matcher:
     def _warm_alternatives(self) -> int:
         """1 when a given map comes with 3 landmarks or more: the landmarks' own start is tried beside it."""
         return int(not isinstance(self.init, str) and self.lm is not None and len(self.lm) >= 3)
+
+    def _compared(self):
+        """The descriptors and the source vertices the runs are compared at (the init reads the same)."""
+        return (*self.descriptors(), self.compare_rows)
 
     def _init_isometry(self):
         return self.isometry() if self.options.init_rank == "isometry" else None
@@ -301,7 +304,8 @@ class _Matcher:
             start, info["kind"] = _init.Start(C=self._landmark_C(), kind="landmarks"), "landmarks"
         else:
             start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, sx, sy, seed=self.options.seed,
-                                                isometry=self._init_isometry(), probe=self.probe)
+                                                isometry=self._init_isometry(), probe=self.probe,
+                                                descriptors=self._compared)
             info.update(auto, kind="auto")
         yield InitDone("init", info["kind"], time.perf_counter() - t, start=start, info=info)
         return start
@@ -336,7 +340,7 @@ class _Matcher:
             if run > len(start.alternatives) and isinstance(self.init, str) and self.init in ("auto", "landmarks"):
                 t = time.perf_counter()
                 run_start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, self.sx, self.sy, seed=run_options.seed,
-                                                        isometry=self._init_isometry(),
+                                                        isometry=self._init_isometry(), descriptors=self._compared,
                                                         probe=self.probe if run_options.seed == o.seed else None)
                 run_start = replace(run_start, alternatives=())
                 yield InitDone("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,
@@ -475,8 +479,6 @@ class _RunMaps:
 #: two runs whose maps agree at fewer than this share of the sample vertices are rivals (agreements are
 #: bimodal: near 1 for two runs of one map, near 0.05 for a body and its turned copy)
 RIVALS = 0.5
-#: how many random source vertices two runs are compared at
-DESCRIPTOR_ROWS = 3000
 
 
 def keep_run(keys: list, descriptors: list, agreement) -> int:

@@ -69,6 +69,41 @@ def test_automatic_init_turns_a_mirror_image_around(data):
     assert s["within_0.05"] >= 85, (s, res.init_info["restarts"])
 
 
+def test_careful_probe_of_a_mirror_finds_a_body_the_short_probes_twist(data):
+    """SCAPE mesh021 -> mesh026: every orientation-preserving finalist is the body turned front to back
+    (about 1 % within 0.05); the mirror-image finalists carry the true map's signs, but the short probes
+    twist its torso (orientation -0.6).  Probed carefully, the best of them keeps orientation and the
+    descriptors better than the chosen start probed alike: it is the first runner-up start, and the runs
+    keep it (measured 68.0 / 94.8 within 0.025 / 0.05, flagged by the runs' disagreement)."""
+    from icskm_core import compute_spectrum
+    from icskm_core.init import automatic_start
+
+    X = read_mesh(data / "scape/meshes/mesh021.off")
+    Y = read_mesh(data / "scape/meshes/mesh026.off")
+    sx, sy = compute_spectrum(X, 60), compute_spectrum(Y, 60)
+    start, info = automatic_start(X, Y, sx, sy)
+    assert start.alternatives and start.alternatives[0].kind == "mirror, careful", info["careful_mirror"]
+    assert _score(X, Y, start.alternatives[0].dense(sx, sy))["within_0.05"] >= 80
+
+    res = match(X, Y, PRESETS["default"], init="auto")
+    assert _score(X, Y, res.p2p_xy)["within_0.05"] >= 85, res.init_info["restarts"]
+
+
+def test_careful_probe_leaves_a_right_start_alone(data):
+    """SCAPE mesh000 -> mesh001 (the chosen start is right): the careful probe of the mirror image gives the
+    body turned front to back, which keeps the descriptors worse than the chosen start: no runner-up run."""
+    from icskm_core import compute_spectrum
+    from icskm_core.init import automatic_start
+
+    X = read_mesh(data / "scape/meshes/mesh000.off")
+    Y = read_mesh(data / "scape/meshes/mesh001.off")
+    sx, sy = compute_spectrum(X, 60), compute_spectrum(Y, 60)
+    start, info = automatic_start(X, Y, sx, sy)
+    assert all(a.kind != "mirror, careful" for a in start.alternatives), info["careful_mirror"]
+    assert info["careful_mirror"]["probed"]
+    assert _score(X, Y, start.dense(sx, sy))["within_0.05"] >= 90
+
+
 @pytest.mark.parametrize("src, tgt", [("mesh011", "mesh021"), ("mesh017", "mesh015")])
 def test_thorough_restarts_on_scape_humans(data, src, tgt):
     """mesh011 -> mesh021: the automatic init's best fit keeps orientation but turns the body

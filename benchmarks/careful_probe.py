@@ -11,7 +11,8 @@ the careful probe's orientation and distance from the chosen start, the two
 descriptor distances, whether it became a runner-up start, the init's
 seconds; and, against the truth (1024 protocol samples, % within 0.05; the
 engine never sees it), the dense maps of the chosen start and of the careful
-start.  No run of the iterations: where step 6 adds nothing, the starts, the
+start (scored only where the careful probe kept orientation away from the
+chosen start).  No run of the iterations: where step 6 adds nothing, the starts, the
 seeds and therefore the runs are those of the code without it.
 
 Rows: ``OUT/careful/rows.jsonl`` (a re-run skips pairs done); summary:
@@ -55,18 +56,23 @@ def run_one(task: dict) -> dict:
         D = (wks(sx.evals, sx.evecs), wks(sy.evals, sy.evecs), compare_rows(X.n_vertices, o.seed))
         start, info = automatic_start(X, Y, sx, sy, seed=o.seed, probe=probe, descriptors=lambda: D)
         seconds = time.perf_counter() - t
+        careful = [a for a in start.alternatives if a.kind == "mirror, careful"]
+        row = {**{k: task[k] for k in ("set", "key", "class")}, "careful": info.get("careful_mirror"),
+               "runner_up": bool(careful), "init_seconds": round(seconds, 2), "chosen_kind": start.kind,
+               "chosen_within_0.05": None, "careful_within_0.05": None}
+        if "descriptors" not in (info.get("careful_mirror") or {}):
+            return row  # the careful probe stayed a mirror image (or near the chosen start): nothing to score
         truth = np.arange(X.n_vertices) if task["truth"] is None else read_map(task["truth"], X.n_vertices, Y.n_vertices)
         pts = ProtocolSamples.for_mesh(X).points
         solver = DistanceSolver(Y.V, Y.F)
 
         def right(s) -> float:
-            return summarise(geodesic_errors(Y, s.dense(sx, sy), truth[pts], pts, solver=solver))["within_0.05"]
+            return round(summarise(geodesic_errors(Y, s.dense(sx, sy), truth[pts], pts, solver=solver))["within_0.05"], 1)
 
-        careful = [a for a in start.alternatives if a.kind == "mirror, careful"]
-        return {**{k: task[k] for k in ("set", "key", "class")}, "careful": info.get("careful_mirror"),
-                "runner_up": bool(careful), "init_seconds": round(seconds, 2), "chosen_kind": start.kind,
-                "chosen_within_0.05": round(right(start), 1),
-                "careful_within_0.05": round(right(careful[0]), 1) if careful else None}
+        row["chosen_within_0.05"] = right(start)
+        if careful:
+            row["careful_within_0.05"] = right(careful[0])
+        return row
 
 
 def summarise_rows(rows: list[dict]) -> dict:

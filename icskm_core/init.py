@@ -403,7 +403,7 @@ class _Prober:
         m = self.careful(min(mirrors, key=lambda r: r["distortion"])["C0"], "mirror, careful")
         info = {"probed": True, "orientation": round(float(m["orientation"]), 3)}
         Vy = np.asarray(self.mesh_y.V)
-        moved = float(np.median(np.linalg.norm(Vy[m["image"]] - Vy[best["image"]], axis=1))) / np.sqrt(self.mesh_y.area)
+        moved = float(np.median(np.linalg.norm(Vy[m["image"]] - Vy[best["image"]], axis=1)) / np.sqrt(self.mesh_y.area))
         info["moved"] = round(moved, 3)
         if m["orientation"] < self.confident or moved <= DISTINCT:
             return None, info

@@ -592,10 +592,10 @@ class _Sampler:
     def images(self, C: np.ndarray, S: np.ndarray):
         """``(Y_S, tri_img)``: the sample's images under ``C`` (and its triangles', for the filter)."""
         need = self.needed(S)
-        # among every target vertex the search is the dense maps' (an inverted file in the presets): the images
-        # of a triangle's corners stay as fine as the mesh, which the orientation filter needs
+        # with nn_points None the search is the dense maps' (the init's careful probe: an inverted file over every
+        # target vertex, so that a triangle's corners land as finely as the mesh, which the orientation filter needs)
         img = map_from_C(C, self.Phi_x, self.Phi_y_nn, rows=need, anchors=self.anchors,
-                         method="exact" if self.nn_ids is not None else self.o.dense_nn,
+                         method=self.o.dense_nn if self.o.nn_points is None else "exact",
                          rows_y=self.nn_ids if self.nn_ids is not None else np.arange(self.n_y))
         if self.nn_ids is not None:
             img = self.nn_ids[img]

@@ -168,6 +168,37 @@ def effort_section(bench: Path) -> list[str]:
     return L
 
 
+def careful_section(bench: Path) -> list[str]:
+    """Where the init's careful probe of a mirror image acts (``careful_probe.py``), and what it finds."""
+    c = load_json(bench / "careful" / "summary.json")
+    if c is None:
+        return []
+    sets = c["sets"]
+    L = ["### Where the careful probe of a mirror image acts", "",
+         "Step 6 of the automatic init (`init._Prober.careful_mirror`, stop 15): the best-fitting mirror-image "
+         "finalist's sign pattern probed again with every target vertex searched and the orientation filter on. "
+         "`benchmarks/careful_probe.py` runs the init alone on every pair above and counts what the step did: "
+         "*probed* (a mirror image fitted within the slack), *kept orientation* (the careful probe came out keeping "
+         "orientation, away from the chosen start: the descriptors then compare it with the chosen start probed "
+         "alike), *runner-up* (it kept the descriptors better and became the first runner-up start). Where it is "
+         f"not a runner-up, the starts, seeds and runs are those of the code without the step. On {c['machine']}:", "",
+         "| set | pairs | probed | kept orientation | runner-up | init seconds per pair |", "|---|---|---|---|---|---|"]
+    for name, v in sets.items():
+        L.append(f"| {name} | {v['pairs']} | {v['probed']} | {v['kept_orientation']} | {v['runner_up']} | "
+                 f"{v['init_seconds']:.1f} |")
+    acted = [(name, a) for name, v in sets.items() for a in v["acted"]]
+    if acted:
+        L += ["", "Where it kept orientation: % within 0.05 of the chosen start's and of the careful start's dense maps "
+              "(the truth is never shown to the engine), and the two descriptor distances (careful / chosen, both "
+              "probed carefully; the lower wins):", "",
+              "| set | pair | chosen start | careful start | descriptors | runner-up |", "|---|---|---|---|---|---|"]
+        for name, a in acted:
+            cw = "-" if a["careful_within_0.05"] is None else f"{a['careful_within_0.05']:.1f}"
+            L.append(f"| {name} | {a['key'].replace('_to_', ' -> ')} | {a['chosen_within_0.05']:.1f} | {cw} | "
+                     f"{a['descriptors'][0]:.3f} / {a['descriptors'][1]:.3f} | {'yes' if a['runner_up'] else 'no'} |")
+    return L + [""]
+
+
 def _previous_rows(bench: Path) -> dict | None:
     """The effort rows of the code before this stop's change (OUT/effort_before/: its rows and a LABEL file naming
     the commit), for the comparison of the two codes; None when absent."""
@@ -551,8 +582,8 @@ def block(bench: Path) -> str:
     docs = ROOT / "docs"
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", header()]
-    L += (confidence_section(bench, docs) + effort_section(bench) + rerun_section(bench) + landmark_rerun_section(bench)
-          + landmark_sections(bench, docs))
+    L += (confidence_section(bench, docs) + effort_section(bench) + careful_section(bench) + rerun_section(bench)
+          + landmark_rerun_section(bench) + landmark_sections(bench, docs))
     return "\n".join(L + [END])
 
 
@@ -560,8 +591,8 @@ def write(bench: Path) -> None:
     replace_block(BEGIN, END, block(bench), "generalisation")
 
 
-SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + rerun_section(bench)
-                        + landmark_rerun_section(bench)),
+SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + careful_section(bench)
+                        + rerun_section(bench) + landmark_rerun_section(bench)),
             "loop": ("## The studio's loop", loop_section)}
 
 

@@ -159,7 +159,7 @@ def _alternatives(results: list[dict], best: dict, mesh_y, spec_x, spec_y, T: np
 def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int = 30, probe_iters: int = 10, seed: int = 0,
                     distortion_slack: float = 1.5, confident: float = CONFIDENT, n_finalists: int = 4, screen_points: int = 2000,
                     probe_points: int = 12000, extend: int = 4, isometry=None, probe=None,
-                    descriptors=None) -> tuple[Start, dict]:
+                    descriptors=None, careful: bool = True) -> tuple[Start, dict]:
     """Initial map with no landmarks.
 
     1. *Screen* every sign pattern of the first ``k0`` eigenfunctions (2^k0
@@ -198,7 +198,8 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
 
     ``descriptors``: a callable returning ``(D_x, D_y, rows)``, the shapes' WKS
     (:func:`~icskm_core.descriptors.wks`) and the source vertices to compare them at (the pipeline's, so
-    that the init and the runs' ranking read the same cue); computed here when needed if None.
+    that the init and the runs' ranking read the same cue); computed here when needed if None.  ``careful``:
+    step 6 (off for a caller that drops the runner-up starts).
 
     Returns ``(start, info)``: the chosen candidate's functional map (no dense map is built: the
     iterations need the images of their first sample only), or a dense map when the mirror image was
@@ -235,7 +236,8 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
     turned_around = pr.turn_mirrors(results, best, distortion_slack)  # runner-up starts only: the runs decide
     alternatives = _alternatives(results, best, mesh_y, spec_x, spec_y, pr.T_probe, probe.rows, distortion_slack,
                                  confident)
-    careful, careful_info = pr.careful_mirror(results, best, distortion_slack, descriptors)
+    careful, careful_info = (pr.careful_mirror(results, best, distortion_slack, descriptors) if careful
+                             else (None, {"probed": False}))
     if careful is not None:  # first: the runs' budget may not reach the last runner-up
         alternatives = (Start(C=np.array(careful["C"]), kind=careful["label"]),) + alternatives
     start = Start(C=np.array(best["C"]), kind=best["label"], alternatives=alternatives)

@@ -340,7 +340,7 @@ class _Matcher:
             if run > len(start.alternatives) and isinstance(self.init, str) and self.init in ("auto", "landmarks"):
                 t = time.perf_counter()
                 run_start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, self.sx, self.sy, seed=run_options.seed,
-                                                        isometry=self._init_isometry(), descriptors=self._compared,
+                                                        isometry=self._init_isometry(), careful=False,
                                                         probe=self.probe if run_options.seed == o.seed else None)
                 run_start = replace(run_start, alternatives=())
                 yield InitDone("reinit", f"auto (seed {run_options.seed})", time.perf_counter() - t,

@@ -250,7 +250,9 @@ def _code_loco(prev: dict, e: dict, unsure: float) -> list[str]:
          "| class | pairs | previous | now | chosen on the others |", "|---|---|---|---|---|"]
     for c, (a, b, n) in sorted(per.items()):
         rest = tot[2] - n
-        pick = "now" if (tot[0] - a) / rest > (tot[1] - b) / rest else "previous"
+        gain = (tot[0] - a) / rest - (tot[1] - b) / rest
+        # equal on the other classes: they cannot tell the two codes apart, so no choice is made for this one
+        pick = "now" if gain > 0.05 else "previous" if gain < -0.05 else "tie (the others are equal)"
         L.append(f"| {c} | {n} | {b / n:.1f} | {a / n:.1f} | {pick} |")
     return L
 
@@ -498,9 +500,10 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
                  "% within 0.05 against landmarks added") + [""]
     scape = _loop(bench / "landmark_loop_scape")
     if scape is not None:
-        L += ["### SCAPE pairs whose automatic map is wrong everywhere", "",
-              "The two SCAPE-extra pairs whose automatic map is turned front to back and not flagged (*Adaptive "
-              "effort*): the loop from that map.", ""]
+        L += ["### SCAPE pairs whose automatic map was wrong everywhere", "",
+              "The two SCAPE-extra pairs whose automatic map was turned front to back and not flagged until stop 15 "
+              "(*Adaptive effort*); since the careful probe of a mirror image (stop 15) it is right and flagged. The "
+              "loop from the automatic map, with the code of stop 15 and beside it with the code before:", ""]
         L += _loop_set(scape, _loop(bench / "landmark_loop_scape_other"), "these pairs")
     return L
 
@@ -559,8 +562,11 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 14, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Re-measured at stop 14, with the shipped code (the engine unchanged since stop 12): `thorough` "
+            f"re-measured at stops 12 to 15, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Re-measured at stop 15, with the careful probe of a mirror image in the init: the SCAPE and "
+            "extra SCAPE rows of *Adaptive effort* (its TOSCA and stress rows are stop 12's: the careful probe makes no "
+            "runner-up start on any of those pairs, so their starts, seeds and runs are unchanged, *Where the careful "
+            "probe of a mirror image acts*). Re-measured at stop 14, with the shipped code (the engine unchanged since stop 12): `thorough` "
             "and the 5-landmark `default` on the 45 TOSCA pairs (end of *Adaptive effort*). "
             "Re-measured at stop 13: *The studio's loop*, now on all 45 TOSCA pairs (stop 12 ran 28 and was "
             "stopped for time; stop 13 ran the other 17 with the same code, which is still the shipped code) and the "

@@ -236,10 +236,10 @@ def automatic_start(mesh_x, mesh_y, spec_x, spec_y, *, k0: int = 6, k_probe: int
     turned_around = pr.turn_mirrors(results, best, distortion_slack)  # runner-up starts only: the runs decide
     alternatives = _alternatives(results, best, mesh_y, spec_x, spec_y, pr.T_probe, probe.rows, distortion_slack,
                                  confident)
-    careful, careful_info = (pr.careful_mirror(results, best, distortion_slack, descriptors) if careful
-                             else (None, {"probed": False}))
-    if careful is not None:  # first: the runs' budget may not reach the last runner-up
-        alternatives = (Start(C=np.array(careful["C"]), kind=careful["label"]),) + alternatives
+    unmirrored, careful_info = (pr.careful_mirror(results, best, distortion_slack, descriptors) if careful
+                                else (None, {"probed": False}))
+    if unmirrored is not None:  # first: the runs' budget may not reach the last runner-up
+        alternatives = (Start(C=np.array(unmirrored["C"]), kind=unmirrored["label"]),) + alternatives
     start = Start(C=np.array(best["C"]), kind=best["label"], alternatives=alternatives)
     turned = _mirror_turn(results, best, mesh_y, spec_x, spec_y, probe, seed, confident, distortion_slack)
     if turned is not None:
@@ -278,7 +278,7 @@ class _Prober:
         self.T_probe = np.sort(rng.choice(n_y, size=min(probe_points, n_y), replace=False))
 
     def try_C(self, C0, label, screen=False) -> dict:
-        from .icskm import iterate, map_from_C
+        from .icskm import iterate
 
         # both stages search a random subset of the target: a probe needs the map's shape, not its last vertex
         T = self.T_screen if screen else self.T_probe
@@ -287,9 +287,14 @@ class _Prober:
         opts = (self.screen_opts if screen else self.full_opts).starting_at(len(C0))  # a grown pattern keeps its signs
         for last in iterate(self.spec_x.evecs, Phi_y, self.spec_x.evals, self.spec_y.evals, None, opts, C_init=C0):
             pass
-        pr = self.quick_probe if screen else self.probe
-        image = T[map_from_C(last.C, self.spec_x.evecs, Phi_y, rows=pr.rows)]
-        return {"signs": np.diag(C0).copy(), "label": label, "orientation": pr.score(self.mesh_y, image),
+        return self._scored(last, C0, label, self.quick_probe if screen else self.probe, T, Phi_y)
+
+    def _scored(self, last, C0, label, probe, T, Phi_y) -> dict:
+        """A probe's candidate: its last state's map scored for orientation at ``probe``'s rows (images among ``T``)."""
+        from .icskm import map_from_C
+
+        image = T[map_from_C(last.C, self.spec_x.evecs, Phi_y, rows=probe.rows)]
+        return {"signs": np.diag(C0).copy(), "label": label, "orientation": probe.score(self.mesh_y, image),
                 "distortion": last.distortion, "C": last.C, "C0": C0, "image": image}
 
     def _rank(self, cands):
@@ -366,7 +371,7 @@ class _Prober:
         turned front to back while its limbs are right (SCAPE mesh021 -> mesh026: from the true map's own
         signs, 37 % within 0.05 and orientation -0.7; carefully, 95 % and +0.96).
         """
-        from .icskm import Options, iterate, map_from_C
+        from .icskm import Options, iterate
 
         C0 = np.asarray(C0)
         k = min(CAREFUL_K, self.spec_x.k, self.spec_y.k)
@@ -377,10 +382,7 @@ class _Prober:
                             C_init=C0[:k, :k], F_x=self.mesh_x.F, V_y=self.mesh_y.V, N_y=self.mesh_y.vertex_normals,
                             mass_x=self.spec_x.mass):
             pass
-        T, Phi_y = self.T_probe, self.spec_y.evecs[self.T_probe]
-        image = T[map_from_C(last.C, self.spec_x.evecs, Phi_y, rows=self.probe.rows)]
-        return {"signs": np.diag(C0).copy(), "label": label, "orientation": self.probe.score(self.mesh_y, image),
-                "distortion": last.distortion, "C": last.C, "C0": C0, "image": image}
+        return self._scored(last, C0, label, self.probe, self.T_probe, self.spec_y.evecs[self.T_probe])
 
     def careful_mirror(self, results: list, best: dict, slack: float, descriptors) -> tuple[dict | None, dict]:
         """Step 6: ``(candidate or None, what was found)``.

@@ -80,7 +80,7 @@ def test_careful_probe_of_a_mirror_finds_a_body_the_short_probes_twist(data):
 
     X = read_mesh(data / "scape/meshes/mesh021.off")
     Y = read_mesh(data / "scape/meshes/mesh026.off")
-    sx, sy = compute_spectrum(X, 60), compute_spectrum(Y, 60)
+    sx, sy = compute_spectrum(X, 200), compute_spectrum(Y, 200)  # the match below reads them from the cache
     start, info = automatic_start(X, Y, sx, sy)
     assert start.alternatives and start.alternatives[0].kind == "mirror, careful", info["careful_mirror"]
     assert _score(X, Y, start.alternatives[0].dense(sx, sy))["within_0.05"] >= 80

@@ -79,23 +79,28 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     from dataclasses import replace
 
     import icskm_core.pipeline as P
-    from icskm_core import PRESETS
+    from icskm_core import PRESETS, compute_spectrum
     from icskm_core.confidence import Confidence
 
     X, Y = demo[:2]
     o = replace(PRESETS["default"], k=30, iters=4, samples=300, k_start=10, max_runs=3)
     real = P._init.automatic_start
 
+    inits = {}
+
     def no_runner_up(*a, **k):  # the demo star's init finds one: here only the low-confidence rule is tested
-        start, info = real(*a, **k)
-        return replace(start, alternatives=()), info
+        if not inits:  # solved once: here only how many runs are made matters, not where they start
+            start, info = real(*a, **k)
+            inits["start"] = replace(start, alternatives=()), info
+        return inits["start"]
 
     monkeypatch.setattr(P._init, "automatic_start", no_runner_up)
+    spectra = (compute_spectrum(X, o.k, cache=False), compute_spectrum(Y, o.k, cache=False))  # solved once
 
     def runs(init, values):
         calls = iter(values)
         monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(next(calls), {"isometry": 1.0, "orientation": 1.0}))
-        events = list(P.match_iter(X, Y, o, init=init, cache=False, parallel=False))
+        events = list(P.match_iter(X, Y, o, init=init, spectra=spectra, parallel=False))
         names = [e.name for e in events if isinstance(e, P.Phase)]
         return names, events[-1].confidence
 
@@ -112,7 +117,7 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     n = min(X.n_vertices, Y.n_vertices)
     lm = np.stack([np.arange(0, n, n // 5)[:5]] * 2, 1)
     monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(0.75, {"isometry": 1.0, "orientation": 1.0}))
-    events = list(P.match_iter(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False))
+    events = list(P.match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=spectra, parallel=False))
     assert [e.name for e in events if isinstance(e, P.Phase)].count("candidate") == 1
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
     names, conf = runs(scrambled, [0.1])

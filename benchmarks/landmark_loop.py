@@ -24,6 +24,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import data_dir, machine, write_json  # noqa: E402
 
 
+def _kept(res) -> str | None:
+    """Which candidate a warm start kept: "run 1", "run 2" (the landmarks' own start), "map given, refined"."""
+    rows, kept = res.init_info.get("restarts"), res.init_info.get("kept_run")
+    if not rows or kept is None:
+        return None
+    row = rows[kept]
+    return row.get("kind", "run") if row.get("kind", "run") != "run" else f"run {kept + 1}"
+
+
 def run_pair(task: dict) -> dict:
     import numpy as np
     from threadpoolctl import threadpool_limits
@@ -47,7 +56,8 @@ def run_pair(task: dict) -> dict:
             s = summarise(err)
             steps.append({"landmarks": len(landmarks), "within_0.025": s["within_0.025"], "within_0.05": s["within_0.05"],
                           "confidence": res.confidence.value if res.confidence else None,
-                          "exact": bool(all(res.p2p_xy[v] == v for v in landmarks))})
+                          "exact": bool(all(res.p2p_xy[v] == v for v in landmarks)), "kept": _kept(res),
+                          "candidates": res.init_info.get("restarts")})
             if step == task["steps"] or s["within_0.05"] >= task.get("stop_at", 101.0):
                 break  # the user stops adding landmarks
             order = [int(v) for v in pts[np.argsort(-err)] if int(v) not in landmarks]

@@ -36,7 +36,8 @@ __all__ = ["frame_count", "iteration_label", "match_events", "symmetry_events", 
 
 def frame_count(opts) -> int:
     """Frames a match is planned to show: every iteration of every run, the kept run (with restarts), the polish.
-    More runs can follow (adaptive effort; a warm start's landmark run): their frames come after, numbered on."""
+    More runs can follow (adaptive effort; a warm start's landmark run and its given map refined): their frames come
+    after, numbered on."""
     return opts.restarts * opts.iters + (opts.restarts > 1) + opts.polish
 
 
@@ -102,12 +103,14 @@ def match_events(source, target, opts, pairs, init, truth=None, evaluate=False):
             yield frames(iteration_label(opts, run, ev.iteration), ev.distortion, p2p_xy, p2p_yx, ev.elapsed)
             continue
         if isinstance(ev, P.RunSelected):  # the kept run's maps come back as a frame of their own
-            last_distortion, last_map = ev.state.distortion, ev.maps[0]
+            last_distortion = last_distortion if ev.state is None else ev.state.distortion
+            last_map = ev.maps[0]
             yield Progress(ev.name, f"{ev.name}: {ev.detail}")
-            yield frames("the best run kept", ev.state.distortion, *ev.maps)
+            yield frames("the best run kept" if ev.state is not None else "the map given, refined, kept",
+                         last_distortion, *ev.maps)
         elif isinstance(ev, P.PolishStep):  # both maps refined on every vertex
             last_map = ev.state.p2p_xy
-            yield frames(f"polish {ev.state.iteration}/{opts.polish}", last_distortion, ev.state.p2p_xy, ev.state.p2p_yx)
+            yield frames(f"{ev.name} {ev.detail}", last_distortion, ev.state.p2p_xy, ev.state.p2p_yx)
         elif isinstance(ev, P.ConfidenceReady):
             yield ConfidenceReady(ev.confidence)
         elif isinstance(ev, P.AnchorsReady):  # which landmark pairs disagree with the others (icskm_core.anchors)

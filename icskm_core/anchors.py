@@ -118,6 +118,18 @@ class Anchors:
     def pin(self, p2p_xy: np.ndarray, p2p_yx: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
         return self.pin_xy(p2p_xy), None if p2p_yx is None else self.pin_yx(p2p_yx)
 
+    def misfit(self, p2p_xy: np.ndarray, rows: np.ndarray) -> float:
+        """How far ``p2p_xy`` is from keeping the geodesic distances to the landmarks: the mean over the
+        source vertices ``rows`` and the landmarks of ``|d_x(v, i) - d_y(p2p_xy[v], j)|`` (sqrt(area) units).
+
+        A near-isometry keeps every distance, and the landmarks are the user's truth: a vertex sent
+        ``e`` away from its true image changes its distances to the landmarks by up to ``e``, whatever
+        the map was fitted by (kernels, descriptors).  Lower is better; the true map of a non-isometric
+        pair is not 0 (its own distortion: BENCHMARKS.md, *truth_isometry*).
+        """
+        rows = np.asarray(rows)
+        return float(np.abs(self.D_x[rows] - self.D_y[np.asarray(p2p_xy)[rows]]).mean())
+
 
 def landmark_anchors(mesh_x, mesh_y, pairs: np.ndarray, *, width: float = WIDTH, weight: float = WEIGHT,
                      rule: str = "fixed") -> Anchors:

@@ -400,7 +400,7 @@ def _add_match(sub) -> None:
     m.add_argument("target", metavar="TGT")
     m.add_argument("-o", "--output", required=True, metavar="MAP", help="map file: one target vertex per source vertex")
     m.add_argument("--landmarks", metavar="FILE", help="landmark pairs: text 'i j' lines or the studio's JSON")
-    m.add_argument("--init", metavar="auto|landmarks|FILE", help="initial map (default: landmarks if given, else auto)")
+    m.add_argument("--init", metavar="auto|landmarks|FILE", help="initial map: auto, landmarks, or a map FILE to start from (default: landmarks if given, else auto)")
     m.add_argument("--inverse-out", metavar="MAP_YX", help="also write the target -> source map")
     m.add_argument("--report", metavar="JSON", help="write timings, per-iteration energy and parameters")
     m.add_argument("-q", "--quiet", action="store_true", help="no progress output")

@@ -20,7 +20,8 @@ from .confidence import Confidence, IsometryProbe, map_agreement, map_confidence
 from .descriptors import compare_rows, descriptor_distance, wks
 from .icskm import IterationState, Options, iterate
 from .orientation import CONFIDENT, OrientationProbe
-from .refine import bijective_refine_iter, pullback_residual
+from .nn import nearest, nearest_ivf
+from .refine import bijective_refine_iter, pullback_C, pullback_residual
 from .spectrum import Spectrum, compute_spectra
 from .validation import check_landmarks, check_map
 
@@ -74,22 +75,27 @@ class RunStarted(Phase):
 
 @dataclass(frozen=True, kw_only=True)
 class RunScored(Phase):
-    """A run ended and was scored ("candidate")."""
+    """A run ended and was scored ("candidate"); ``kind``: "run", or "map given, refined" (a warm start's
+    given map refined, :data:`REFINE_GIVEN`)."""
 
     run: int
     score: float | None
     orientation: float
     confidence: Confidence
     descriptor: float | None = None
+    kind: str = "run"
+    misfit: float | None = None  # with landmarks: Anchors.misfit of the run's map
 
 
 @dataclass(frozen=True, kw_only=True)
 class RunSelected(Phase):
-    """The run kept ("select"): its last state and both dense maps."""
+    """The run kept ("select"): its last state and both dense maps.  When a given map refined is kept
+    (:data:`REFINE_GIVEN`), ``state`` is None and ``C`` the refined map's functional map."""
 
     run: int
-    state: IterationState
+    state: IterationState | None
     maps: tuple
+    C: np.ndarray | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -123,10 +129,13 @@ class MatchResult:
     p2p_xy : (n_x,) int64 ndarray
     p2p_yx : (n_y,) int64 ndarray, or None when not asked for
     C : (k, k) ndarray
+        The kept run's functional map (``Phi_y[p2p_xy] C ~ Phi_x``); when a
+        warm start's given map, refined, is kept, that map's projection.
     history : list of dict
     timings : dict
         Seconds per phase: spectrum_source, spectrum_target, init,
-        iterations, final_map, polish (when asked), total.
+        iterations, final_map, polish (when asked), refine (a given map's
+        refinement, warm starts), total.
     options : Options
     init_info : dict
     confidence : Confidence or None
@@ -173,7 +182,9 @@ def match_iter(
     an :class:`~icskm_core.icskm.IterationState` per iteration; with
     ``options.restarts > 1``, each run of the iterations is framed by a
     ``restart`` and a ``candidate`` phase and the runs end with a ``select``
-    phase (the kept run); with ``options.polish``, then a ``maps`` phase (:class:`MapsReady`) and
+    phase (the kept run); from a given map (warm start), after the runs, the map given refined, one ``refine``
+    phase per iteration (:class:`PolishStep`), scored like a run and kept when more confident, and always a
+    ``select`` phase; with ``options.polish``, then a ``maps`` phase (:class:`MapsReady`) and
     one ``polish`` phase per refinement iteration (:class:`PolishStep`, holding a
     :class:`~icskm_core.refine.RefineState`).
 
@@ -271,7 +282,8 @@ class _Matcher:
             # a given map starts every run: more runs would start from it again; with 3 landmarks or more, the
             # landmarks' own start is its runner-up (see initial_start)
             self.budget = max(self.n_runs, 1 + self._warm_alternatives())
-        self.scored = self.budget > 1
+        # a given map's run is compared with the given map refined (see runs): its confidence is needed
+        self.scored = self.budget > 1 or not isinstance(self.init, str)
         # one orientation probe for the init, the runs and the confidence (the init's own is built alike)
         needed = self.scored or self.confidence or (isinstance(self.init, str) and self.init == "auto")
         self.probe = OrientationProbe(self.mesh_x, seed=o.seed) if needed else None
@@ -363,9 +375,52 @@ class _Matcher:
             self.last = last
             self.runs_done += 1
             if self.scored:
-                cands.append((yield from self._candidate(run, last, len(start.alternatives))))
+                cands.append((yield from self._candidate(run, _RunMaps(last), last, len(start.alternatives))))
                 best = self._keep(cands)
+        if start.kind == "map":
+            refined = yield from self._refine_given(start.p2p, len(cands))
+            if self._given_kept(refined, next(c for c in cands if c[1] == best[1])):
+                best = refined[:5]
         return best
+
+    def _given_kept(self, given, run) -> bool:
+        """A warm start (the studio's loop): is the map given, refined, kept over the run kept?
+
+        If the two maps agree (:func:`map_agreement` at or above :data:`RIVALS`) they are one reading of the
+        pair, and the more confident is kept: a run grown again from the map, coarse to fine, can come back
+        worse (TOSCA david1 -> david6, one landmark: 87.5 % within 0.05 against 94.4 refined).  If they are
+        rivals (a body and its torso turned front to back; a map wrong everywhere and the landmarks' own
+        start), confidence cannot tell them apart, and with landmarks the map that keeps the geodesic
+        distances to them better is kept (:meth:`~icskm_core.anchors.Anchors.misfit`, lower): the landmarks
+        are the user's truth."""
+        agreement = map_agreement(self.mesh_y, given[3].xy, run[3].xy, self.compare_rows)
+        rivals = agreement < RIVALS and self.anchors is not None
+        kept = given[6] < run[6] if rivals else given[4].value > run[4].value
+        cue = (f"landmark misfit {given[6]:.4f} against {run[6]:.4f}" if rivals else
+               f"confidence {given[4].value:.2f} against {run[4].value:.2f}")
+        log.info("the map given, refined, and run %d agree at %.2f: %s, %s kept", run[1] + 1, agreement, cue,
+                 "the map given, refined," if kept else "the run")
+        return kept
+
+    def _refine_given(self, p2p_xy, run):
+        """The given map refined (:data:`REFINE_GIVEN` iterations of the bijective refinement at the full k,
+        the landmarks in its searches, from the map and its inverse through its functional map), scored as a
+        run: ``(key, run, None, maps, confidence)``."""
+        t = time.perf_counter()
+        k = self.options.k
+        Px, Py = self.sx.evecs[:, :k], self.sy.evecs[:, :k]
+        p_xy = np.asarray(p2p_xy)
+        C_yx = pullback_C(Px, self.sx.mass, Py[p_xy])  # Py[p_xy] ~ Px C_yx
+        p_yx = (nearest_ivf if self.options.dense_nn == "ivf" else nearest)(Py, Px @ C_yx)
+        if self.anchors is not None:
+            p_xy, p_yx = self.anchors.pin(p_xy, p_yx)
+        log.debug("the map given and its inverse: %.2fs", time.perf_counter() - t)
+        for r in bijective_refine_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, self.sy.mass, p_xy, p_yx, k=k,
+                                       iters=REFINE_GIVEN, search=self.options.dense_nn, anchors=self.anchors):
+            yield PolishStep("refine", f"{r.iteration}/{r.n_iterations} (the map given)", r.seconds, state=r)
+            p_xy, p_yx = r.p2p_xy, r.p2p_yx
+        maps = _RunMaps(None, (p_xy, p_yx))
+        return (yield from self._candidate(run, maps, None, 0, "the map given, refined"))
 
     def _unsure(self, conf) -> bool:
         """Is another run worth its time?  Automatic starts: below ``UNSURE`` (measured on every run of the
@@ -374,28 +429,30 @@ class _Matcher:
         auto = isinstance(self.init, str) and self.init == "auto"
         return conf.unsure if auto else conf.low
 
-    def _candidate(self, run, last, n_alternatives):
-        """Score a finished run: ``(key, run, last, maps, confidence)``."""
+    def _candidate(self, run, maps, last, n_alternatives, what=None):
+        """Score a finished run (its maps, the map back computed only where it is needed):
+        ``(key, run, last, maps, confidence, descriptor distance)``."""
         t = time.perf_counter()
-        maps = _RunMaps(last)  # the map back is computed only where it is needed
         # the residual ranks confident runs: computed when there is another run to rank against
         score = self._residual(maps) if self.n_runs > 1 else None
         orientation = self.probe.score(self.mesh_y, maps.xy[self.probe.rows])
         conf = map_confidence(self.mesh_x, self.mesh_y, maps.xy, isometry=self.isometry(), orientation=self.probe)
         D_x, D_y = self.descriptors()
         descriptor = descriptor_distance(D_x, D_y, maps.xy, self.compare_rows)
+        misfit = None if self.anchors is None else self.anchors.misfit(maps.xy, self.compare_rows)
         detail = "" if score is None else f"pullback residual {score:.4g}, "
-        yield RunScored("candidate", f"run {run + 1}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}, "
-                                     f"descriptors {descriptor:.3f}",
+        detail_lm = "" if misfit is None else f", landmark misfit {misfit:.4f}"
+        yield RunScored("candidate", f"{what or f'run {run + 1}'}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}, "
+                                     f"descriptors {descriptor:.3f}{detail_lm}",
                         time.perf_counter() - t, run=run, score=score, orientation=orientation, confidence=conf,
-                        descriptor=descriptor)
+                        descriptor=descriptor, kind="run" if what is None else "map given, refined", misfit=misfit)
         # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
         # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
         # development pairs), among unsure ones the most confident
         key = run_rank_key(conf, orientation, score, lambda: self._residual(maps))
-        if not conf.low and run <= n_alternatives:  # the init's start and its runner-ups
+        if not conf.low and run <= n_alternatives and last is not None:  # the init's start and its runner-ups
             self.confident_runs.append((run, maps, conf))
-        return key, run, last, maps, conf, descriptor
+        return key, run, last, maps, conf, descriptor, misfit
 
     def _keep(self, cands):
         """The run to keep so far (:func:`keep_run` on the runs' keys, maps and descriptor distances)."""
@@ -410,14 +467,22 @@ class _Matcher:
         maps = conf = agreement = None
         last = getattr(self, "last", None)
         if best is not None:
-            _, run, last, maps, conf = best
-            others = [m for r, m, _ in self.confident_runs if r != run]
+            _, run, run_last, maps, conf = best
+            refined = run_last is None  # the map given, refined (runs): the last run's state stays the last state
+            last = last if refined else run_last
+            others = [] if refined else [m for r, m, _ in self.confident_runs if r != run]
             if others and not conf.low:
                 # two confident runs, two maps: if they differ, the shape is ambiguous here (a body turned front
                 # to back keeps its distances and its orientation) and the map kept may be the wrong one
                 agreement = min(map_agreement(self.mesh_y, maps.xy, m.xy, self.isometry().samples) for m in others)
                 conf = with_agreement(conf, agreement)
-            if self.runs_done > 1:
+            if refined:
+                p_xy, p_yx = maps.both()
+                k = self.options.k
+                C = pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[p_xy, :k]).T  # Phi_y[p_xy] C ~ Phi_x
+                yield RunSelected("select", f"the map given, refined, kept (confidence {conf.value:.2f})", 0.0,
+                                  run=run, state=None, maps=(p_xy, p_yx), C=C)
+            elif self.runs_done > 1 or isinstance(self.init, np.ndarray):  # more than one candidate
                 log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, self.runs_done, conf.value)
                 yield RunSelected("select", f"run {run + 1} of {self.runs_done} kept", 0.0, run=run, state=last,
                                   maps=maps.both())
@@ -479,6 +544,10 @@ class _RunMaps:
 #: two runs whose maps agree at fewer than this share of the sample vertices are rivals (agreements are
 #: bimodal: near 1 for two runs of one map, near 0.05 for a body and its turned copy)
 RIVALS = 0.5
+#: iterations of the bijective refinement that refine a given map (a warm start) into a candidate of its own:
+#: as many as the presets' polish (on TOSCA cat0 -> cat6, run again from its automatic map, 93.6 % within 0.05:
+#: 94.7 after 1, 95.1 after 3, 94.5 after 10; ad hoc)
+REFINE_GIVEN = 3
 
 
 def keep_run(keys: list, descriptors: list, agreement) -> int:
@@ -554,7 +623,7 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     history = []
     info: dict = {}
     state = None
-    polished = None
+    polished = kept_C = None
     run = 0
     t_it = t_end = None
     landmark_info = None
@@ -575,21 +644,23 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             elif isinstance(ev, RunStarted):
                 run = ev.run
             elif isinstance(ev, RunScored):
-                info.setdefault("restarts", []).append({"run": ev.run, "seed": options.seed + ev.run,
-                                                        "pullback_residual": ev.score, "orientation": ev.orientation,
-                                                        "confidence": ev.confidence.value,
-                                                        "descriptor_distance": ev.descriptor})
+                row = {"run": ev.run, "seed": options.seed + ev.run} if ev.kind == "run" else {"run": ev.run}
+                info.setdefault("restarts", []).append({**row, "kind": ev.kind, "pullback_residual": ev.score,
+                                                        "orientation": ev.orientation, "confidence": ev.confidence.value,
+                                                        "descriptor_distance": ev.descriptor,
+                                                        "landmark_misfit": ev.misfit})
             elif isinstance(ev, ConfidenceReady):
                 conf = ev.confidence
                 timings["confidence"] = ev.seconds
             elif isinstance(ev, RunSelected):
-                state, polished = ev.state, ev.maps
+                polished, kept_C = ev.maps, ev.C
+                state = state if ev.state is None else ev.state
                 info["kept_run"] = ev.run
             elif isinstance(ev, MapsReady):
                 timings["final_map"] = ev.seconds
                 polished = (ev.p2p_xy, ev.p2p_yx)
             elif isinstance(ev, PolishStep):
-                timings["polish"] = timings.get("polish", 0.0) + ev.seconds
+                timings[ev.name] = timings.get(ev.name, 0.0) + ev.seconds  # "polish", or "refine" (a given map)
                 polished = (ev.state.p2p_xy, ev.state.p2p_yx)
             if isinstance(ev, (SpectrumReady, AnchorsReady)) or ev.name == "init":
                 t_it = time.perf_counter()
@@ -615,4 +686,5 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     clean_info = dict(info)
     if landmark_info is not None:
         clean_info["landmarks"] = landmark_info
-    return MatchResult(p2p_xy, p2p_yx, np.array(state.C), history, timings, options, clean_info, conf)
+    return MatchResult(p2p_xy, p2p_yx, np.array(state.C if kept_C is None else kept_C), history, timings, options,
+                       clean_info, conf)

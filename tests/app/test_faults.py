@@ -34,11 +34,15 @@ def _kill_engine(w):
 
 
 def _run_to_end(w, qtbot):
-    # from the map shown with 3 landmarks or more, the landmarks' own start runs too, and one run is kept
-    warm = w.session.p2p_xy is not None and len(w.session.landmark_array()) >= 3
+    # from the map shown: its run, with 3 landmarks or more the landmarks' own run too, the map shown refined,
+    # and the one kept
+    from icskm_core.pipeline import REFINE_GIVEN
+
+    warm = w.session.p2p_xy is not None
+    runs = 2 if warm and len(w.session.landmark_array()) >= 3 else 1
     with qtbot.waitSignal(w.run_finished, timeout=60000):
         qtbot.mouseClick(w.run_button, QtCore.Qt.MouseButton.LeftButton)
-    assert w.failure is None and len(w.session.frames) == (2 * 6 + 1 if warm else 6)
+    assert w.failure is None and len(w.session.frames) == runs * 6 + (REFINE_GIVEN + 1 if warm else 0)
     assert "done" in w.status.text() and "confidence" in w.status.text(), w.status.text()
 
 

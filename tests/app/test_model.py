@@ -170,3 +170,22 @@ def test_a_source_with_texture_coordinates_uses_them(tmp_path):
     assert s.texture.uv == "file"
     s.load("source", demo_paths()[0])  # no coordinates in this file: back to a projection
     assert s.texture.uv == "cylinder"
+
+
+def test_run_again_shows_the_map_refined_and_the_one_kept():
+    """A warm start (Run again from the map shown): after the run, the map shown refined frame by frame, then the
+    map kept as a frame of its own, so the last frame is the map the window keeps."""
+    from app.engine import match_events
+    from app.events import MapFrame
+    from icskm_core.pipeline import REFINE_GIVEN
+
+    s = demo_session()
+    pairs = s.landmark_array()[:2]  # fewer than 3: no landmarks' run beside the warm one
+    given = np.random.default_rng(0).integers(0, s.target.n_vertices, s.source.n_vertices)  # any map will do
+    frames = [ev for ev in match_events(s.source, s.target, s.options, pairs, given) if isinstance(ev, MapFrame)]
+    labels = [f.label for f in frames]
+    assert len(frames) == s.options.iters + REFINE_GIVEN + 1, labels
+    assert labels[s.options.iters:-1] == [f"refine {i}/{REFINE_GIVEN} (the map given)"
+                                           for i in range(1, REFINE_GIVEN + 1)], labels
+    assert labels[-1] in ("the best run kept", "the map given, refined, kept"), labels
+    assert [f.frame for f in frames] == list(range(1, len(frames) + 1))

@@ -120,8 +120,8 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     events = list(P.match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=spectra, parallel=False))
     assert [e.name for e in events if isinstance(e, P.Phase)].count("candidate") == 1
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
-    names, conf = runs(scrambled, [0.1])
-    assert "candidate" not in names and conf.low  # scored once, at the end: low, and said
+    names, conf = runs(scrambled, [0.1, 0.2])  # the run and the map given refined; never a restart
+    assert names.count("candidate") == 2 and "restart" not in names and conf.low and conf.value == 0.2
 
 
 def test_two_confident_runs_that_disagree_are_low(demo, monkeypatch):

@@ -103,9 +103,70 @@ def test_landmarks_on_a_map_wrong_everywhere_run_their_own_start(pair, monkeypat
         return np.median(np.linalg.norm(Y.V[res.p2p_xy] - Y.V, axis=1)) / np.sqrt(Y.area)
 
     res = match(X, Y, _small("default"), landmarks=lm, init=wrong, cache=False, parallel=False)
-    runs = res.init_info["restarts"]
-    assert len(runs) == 2 and res.init_info["kept_run"] == 1, runs
+    runs = res.init_info["restarts"]  # the warm run, the landmarks' run, the map given refined
+    assert [r["kind"] for r in runs] == ["run", "run", "map given, refined"], runs
+    assert res.init_info["kept_run"] == 1, runs
     np.testing.assert_array_equal(res.p2p_xy[src], src)
     monkeypatch.setattr(P._Matcher, "_warm_alternatives", lambda self: 0)  # the warm start alone, as before
     alone = match(X, Y, _small("default"), landmarks=lm, init=wrong, cache=False, parallel=False)
     assert error(res) < 0.2 * error(alone), (error(res), error(alone))  # measured: 0.04 against 0.37 sqrt(area)
+
+
+def test_the_landmark_misfit_is_zero_for_the_truth_and_grows_with_the_error(pair):
+    X, Y = pair  # one triangulation bent: the truth is the identity
+    rng = np.random.default_rng(1)
+    src = rng.choice(X.n_vertices, 10, replace=False)
+    a = landmark_anchors(X, Y, np.stack([src, src], 1))
+    rows = rng.choice(X.n_vertices, 300, replace=False)
+    truth = np.arange(X.n_vertices)
+    # a bend keeps geodesic distances only roughly: the truth's misfit is small, not 0
+    near = np.array([np.argsort(np.linalg.norm(Y.V - Y.V[v], axis=1))[3] for v in range(Y.n_vertices)])
+    far = np.roll(truth, X.n_vertices // 2)
+    m = [a.misfit(p, rows) for p in (truth, near, far)]
+    assert m[0] < m[1] < m[2], m  # measured: 0.025, 0.036, 0.21
+    assert landmark_anchors(X, X, np.stack([src, src], 1)).misfit(truth, rows) == 0.0
+
+
+@pytest.mark.parametrize("agreement, kept", [(0.2, "map given, refined"), (0.9, "run")])
+def test_run_again_rivals_are_told_apart_by_the_landmarks_agreeing_maps_by_confidence(pair, monkeypatch, agreement,
+                                                                                     kept):
+    """Run again from the map shown (the studio's loop): the run is re-solved from the map, coarse to fine, and
+    may land elsewhere (SCAPE mesh021 -> mesh026: 94.8 % within 0.05, run again with one landmark 36.1 %, the
+    torso turned).  The map given, refined, is a candidate of its own.  Here the given map is the truth and the
+    runs are made poor on purpose (3 samples per iteration), but are said to be the more confident: if the two
+    maps are rivals, the landmark misfit decides and the map given is kept; if they agree, confidence decides."""
+    import icskm_core.pipeline as P
+    from icskm_core.confidence import Confidence
+    from icskm_core.pipeline import PolishStep, RunScored, RunSelected, match_iter
+
+    X, Y = pair
+    lm = np.array([[0, 0], [40, 40], [300, 300]])
+    poor = replace(_small("default"), samples=3)
+    values = iter([0.9, 0.9, 0.5, 0.5])  # the warm run, the landmarks' run, the map given refined (, the end)
+    monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(next(values), {"isometry": 1.0}))
+    monkeypatch.setattr(P, "map_agreement", lambda *a, **k: agreement)
+    events = list(match_iter(X, Y, poor, landmarks=lm, init=np.arange(X.n_vertices), cache=False, parallel=False))
+    refine = [ev for ev in events if isinstance(ev, PolishStep) and ev.name == "refine"]
+    selected = [ev for ev in events if isinstance(ev, RunSelected)]
+    scored = [ev for ev in events if isinstance(ev, RunScored)]
+    assert len(refine) == 3 and len(selected) == 1, [ev.name for ev in events]
+    assert [ev.kind for ev in scored] == ["run", "run", "map given, refined"]
+    # the truth, refined, keeps the distances to the landmarks best (measured 0.025 against 0.026 and 0.028)
+    assert scored[-1].misfit < min(ev.misfit for ev in scored[:-1]), [ev.misfit for ev in scored]
+    assert (selected[0].state is None) == (kept == "map given, refined")
+    np.testing.assert_array_equal(selected[0].maps[0][lm[:, 0]], lm[:, 1])
+    if kept == "map given, refined":
+        error = np.median(np.linalg.norm(Y.V[selected[0].maps[0]] - Y.V, axis=1)) / np.sqrt(Y.area)
+        assert error < 0.02, error
+
+
+def test_the_map_given_refined_is_reported_as_the_run_kept(pair):
+    X, Y = pair
+    lm = np.array([[0, 0], [40, 40], [300, 300]])
+    res = match(X, Y, replace(_small("default"), samples=3), landmarks=lm, init=np.arange(X.n_vertices), cache=False,
+                parallel=False)
+    rows = res.init_info["restarts"]
+    assert [r["kind"] for r in rows] == ["run", "run", "map given, refined"], rows
+    assert all(r["landmark_misfit"] is not None for r in rows)
+    assert res.init_info["kept_run"] in (0, 1, 2) and res.C.shape == (_small("default").k,) * 2
+    np.testing.assert_array_equal(res.p2p_xy[lm[:, 0]], lm[:, 1])

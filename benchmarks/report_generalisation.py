@@ -503,7 +503,7 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
         L += ["### SCAPE pairs whose automatic map was wrong everywhere", "",
               "The two SCAPE-extra pairs whose automatic map was turned front to back and not flagged until stop 15 "
               "(*Adaptive effort*); since the careful probe of a mirror image (stop 15) it is right and flagged. The "
-              "loop from the automatic map, with the code of stop 15 and beside it with the code before:", ""]
+              "loop from the automatic map, with the code of stop 16 and beside it with the code of stop 15:", ""]
         L += _loop_set(scape, _loop(bench / "landmark_loop_scape_other"), "these pairs")
     return L
 
@@ -562,8 +562,11 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 15, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Re-measured at stop 15, with the careful probe of a mirror image in the init: the SCAPE and "
+            f"re-measured at stops 12 to 16, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Re-measured at stop 16, with a warm start's map given refined as a candidate of its own "
+            "(`_Matcher._given_kept`): *The studio's loop* (the 18 TOSCA pairs that add landmarks and the two SCAPE "
+            "pairs; the 27 TOSCA pairs whose automatic map is already at 95 % within 0.05 run no warm start, so their "
+            "rows are stop 13's). Re-measured at stop 15, with the careful probe of a mirror image in the init: the SCAPE and "
             "extra SCAPE rows of *Adaptive effort* (its TOSCA and stress rows are stop 12's: the careful probe makes no "
             "runner-up start on any of those pairs, so their starts, seeds and runs are unchanged, *Where the careful "
             "probe of a mirror image acts*). Re-measured at stop 14, with the shipped code (the engine unchanged since stop 12): `thorough` "

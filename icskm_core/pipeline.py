@@ -183,8 +183,8 @@ def match_iter(
     ``options.restarts > 1``, each run of the iterations is framed by a
     ``restart`` and a ``candidate`` phase and the runs end with a ``select``
     phase (the kept run); from a given map (warm start), after the runs, the map given refined, one ``refine``
-    phase per iteration (:class:`PolishStep`), scored like a run and kept when more confident, and always a
-    ``select`` phase; with ``options.polish``, then a ``maps`` phase (:class:`MapsReady`) and
+    phase per iteration (:class:`PolishStep`), scored like a run and kept or not (:meth:`_Matcher._given_kept`),
+    and always a ``select`` phase; with ``options.polish``, then a ``maps`` phase (:class:`MapsReady`) and
     one ``polish`` phase per refinement iteration (:class:`PolishStep`, holding a
     :class:`~icskm_core.refine.RefineState`).
 
@@ -390,7 +390,8 @@ class _Matcher:
         pair, and the more confident is kept: a run grown again from the map, coarse to fine, can come back
         worse (TOSCA david1 -> david6, one landmark: 87.5 % within 0.05 against 94.4 refined).  If they are
         rivals (a body and its torso turned front to back; a map wrong everywhere and the landmarks' own
-        start), confidence cannot tell them apart, and with landmarks the map that keeps the geodesic
+        start), confidence does not tell them apart reliably (a turned body is as isometric and as oriented), and
+        with landmarks the map that keeps the geodesic
         distances to them better is kept (:meth:`~icskm_core.anchors.Anchors.misfit`, lower): the landmarks
         are the user's truth."""
         agreement = map_agreement(self.mesh_y, given[3].xy, run[3].xy, self.compare_rows)
@@ -405,7 +406,7 @@ class _Matcher:
     def _refine_given(self, p2p_xy, run):
         """The given map refined (:data:`REFINE_GIVEN` iterations of the bijective refinement at the full k,
         the landmarks in its searches, from the map and its inverse through its functional map), scored as a
-        run: ``(key, run, None, maps, confidence)``."""
+        run (:meth:`_candidate`, with ``last`` None)."""
         t = time.perf_counter()
         k = self.options.k
         Px, Py = self.sx.evecs[:, :k], self.sy.evecs[:, :k]
@@ -431,7 +432,7 @@ class _Matcher:
 
     def _candidate(self, run, maps, last, n_alternatives, what=None):
         """Score a finished run (its maps, the map back computed only where it is needed):
-        ``(key, run, last, maps, confidence, descriptor distance)``."""
+        ``(key, run, last, maps, confidence, descriptor distance, landmark misfit or None)``."""
         t = time.perf_counter()
         # the residual ranks confident runs: computed when there is another run to rank against
         score = self._residual(maps) if self.n_runs > 1 else None

@@ -18,9 +18,8 @@ from . import init as _init
 from .anchors import Anchors, inconsistent_landmarks, landmark_anchors
 from .confidence import Confidence, IsometryProbe, map_agreement, map_confidence, with_agreement
 from .descriptors import compare_rows, descriptor_distance, wks
-from .icskm import IterationState, Options, iterate
+from .icskm import IterationState, Options, iterate, map_from_C
 from .orientation import CONFIDENT, OrientationProbe
-from .nn import nearest, nearest_ivf
 from .refine import bijective_refine_iter, pullback_C, pullback_residual
 from .spectrum import Spectrum, compute_spectra
 from .validation import check_landmarks, check_map
@@ -412,7 +411,7 @@ class _Matcher:
         Px, Py = self.sx.evecs[:, :k], self.sy.evecs[:, :k]
         p_xy = np.asarray(p2p_xy)
         C_yx = pullback_C(Px, self.sx.mass, Py[p_xy])  # Py[p_xy] ~ Px C_yx
-        p_yx = (nearest_ivf if self.options.dense_nn == "ivf" else nearest)(Py, Px @ C_yx)
+        p_yx = map_from_C(C_yx, Py, Px, method=self.options.dense_nn)  # argmin_x ||Py[y] - Px[x] C_yx||
         if self.anchors is not None:
             p_xy, p_yx = self.anchors.pin(p_xy, p_yx)
         log.debug("the map given and its inverse: %.2fs", time.perf_counter() - t)

@@ -390,11 +390,12 @@ class _Matcher:
         worse (TOSCA david1 -> david6, one landmark: 87.5 % within 0.05 against 94.4 refined).  If they are
         rivals (a body and its torso turned front to back; a map wrong everywhere and the landmarks' own
         start), confidence does not tell them apart reliably (a turned body is as isometric and as oriented), and
-        with landmarks the map that keeps the geodesic
+        with :data:`MISFIT_LANDMARKS` landmarks or more the map that keeps the geodesic
         distances to them better is kept (:meth:`~icskm_core.anchors.Anchors.misfit`, lower): the landmarks
-        are the user's truth."""
+        are the user's truth.  With fewer, confidence decides rivals too."""
         agreement = map_agreement(self.mesh_y, given[3].xy, run[3].xy, self.compare_rows)
-        rivals = agreement < RIVALS and self.anchors is not None
+        rivals = (agreement < RIVALS and self.anchors is not None
+                  and len(self.anchors.pairs) >= MISFIT_LANDMARKS)
         kept = given[6] < run[6] if rivals else given[4].value > run[4].value
         cue = (f"landmark misfit {given[6]:.4f} against {run[6]:.4f}" if rivals else
                f"confidence {given[4].value:.2f} against {run[4].value:.2f}")
@@ -548,6 +549,11 @@ RIVALS = 0.5
 #: as many as the presets' polish (on TOSCA cat0 -> cat6, run again from its automatic map, 93.6 % within 0.05:
 #: 94.7 after 1, 95.1 after 3, 94.5 after 10; ad hoc)
 REFINE_GIVEN = 3
+#: the landmark misfit tells rival maps apart from this many landmarks on: distances to one or two points do
+#: not fix a point of a surface (to two, a vertex and its mirror image across the line through them are alike),
+#: and with one landmark it pointed the wrong way on SCAPE mesh021 -> mesh026 (0.0416 for the 36 %-right run
+#: against 0.0453 for the 95 %-right map; ad hoc).  The landmarks' own start needs as many.
+MISFIT_LANDMARKS = 3
 
 
 def keep_run(keys: list, descriptors: list, agreement) -> int:

@@ -127,22 +127,26 @@ def test_the_landmark_misfit_is_zero_for_the_truth_and_grows_with_the_error(pair
     assert landmark_anchors(X, X, np.stack([src, src], 1)).misfit(truth, rows) == 0.0
 
 
-@pytest.mark.parametrize("agreement, kept", [(0.2, "map given, refined"), (0.9, "run")])
-def test_run_again_rivals_are_told_apart_by_the_landmarks_agreeing_maps_by_confidence(pair, monkeypatch, agreement,
-                                                                                     kept):
+@pytest.mark.parametrize("n_landmarks, agreement, kept", [(3, 0.2, "map given, refined"), (3, 0.9, "run"),
+                                                          (2, 0.2, "run")])
+def test_run_again_rivals_are_told_apart_by_the_landmarks_agreeing_maps_by_confidence(pair, monkeypatch, n_landmarks,
+                                                                                     agreement, kept):
     """Run again from the map shown (the studio's loop): the run is re-solved from the map, coarse to fine, and
     may land elsewhere (SCAPE mesh021 -> mesh026: 94.8 % within 0.05, run again with one landmark 36.1 %, the
     torso turned).  The map given, refined, is a candidate of its own.  Here the given map is the truth and the
     runs are made poor on purpose (3 samples per iteration), but are said to be the more confident: if the two
-    maps are rivals, the landmark misfit decides and the map given is kept; if they agree, confidence decides."""
+    maps are rivals, the landmark misfit decides and the map given is kept; if they agree, confidence decides.
+    With 2 landmarks the misfit is not evidence enough (distances to two points do not fix a point): confidence
+    decides rivals too."""
     import icskm_core.pipeline as P
     from icskm_core.confidence import Confidence
     from icskm_core.pipeline import PolishStep, RunScored, RunSelected, match_iter
 
     X, Y = pair
-    lm = np.array([[0, 0], [40, 40], [300, 300]])
+    lm = np.array([[0, 0], [40, 40], [300, 300]])[:n_landmarks]
     poor = replace(_small("default"), samples=3)
-    values = iter([0.9, 0.9, 0.5, 0.5])  # the warm run, the landmarks' run, the map given refined (, the end)
+    # the warm run, the landmarks' own run (3 landmarks or more), the map given refined, the end
+    values = iter([0.9] * (n_landmarks - 1) + [0.5, 0.5])
     monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(next(values), {"isometry": 1.0}))
     monkeypatch.setattr(P, "map_agreement", lambda *a, **k: agreement)
     events = list(match_iter(X, Y, poor, landmarks=lm, init=np.arange(X.n_vertices), cache=False, parallel=False))
@@ -150,7 +154,7 @@ def test_run_again_rivals_are_told_apart_by_the_landmarks_agreeing_maps_by_confi
     selected = [ev for ev in events if isinstance(ev, RunSelected)]
     scored = [ev for ev in events if isinstance(ev, RunScored)]
     assert len(refine) == 3 and len(selected) == 1, [ev.name for ev in events]
-    assert [ev.kind for ev in scored] == ["run", "run", "map given, refined"]
+    assert [ev.kind for ev in scored] == ["run"] * (n_landmarks - 1) + ["map given, refined"]
     # the truth, refined, keeps the distances to the landmarks best (measured 0.025 against 0.026 and 0.028)
     assert scored[-1].misfit < min(ev.misfit for ev in scored[:-1]), [ev.misfit for ev in scored]
     assert (selected[0].state is None) == (kept == "map given, refined")

@@ -8,8 +8,15 @@ from the current map with all the landmarks so far (what *Run* does in the
 studio).  % within 0.05 after each step goes to
 ``OUT/landmark_loop/<pair>.json`` and a plot ``landmark_loop.png``.
 
+With ``--variant remeshed`` (or another of ``stress_set.py``'s variants) the
+target is the stress set's rewritten one (``OUT/stress/``, made if missing):
+no shared triangulation, the truth through the nearest vertex, each landmark
+paired with its true partner there; the results go to
+``OUT/landmark_loop_<variant>/``.
+
 Usage: python benchmarks/landmark_loop.py OUT_DIR [--pairs FILE] [--steps 10] [--preset default] [--jobs 2]
        [--stop-at 99]  (a pair stops once its map is that good: a user would stop there too)
+       [--variant remeshed]
 """
 
 from __future__ import annotations
@@ -43,8 +50,16 @@ def run_pair(task: dict) -> dict:
     from icskm_core.pipeline import match
 
     with threadpool_limits(1):
-        root = Path(task["root"]) / "meshes"
-        X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
+        if task.get("folder"):  # a stress variant: the target rewritten, the truth through the nearest vertex
+            from icskm_core.io import read_map
+
+            folder = Path(task["folder"])
+            X, Y = read_mesh(folder / "source.off"), read_mesh(folder / "target.off")
+            truth = np.asarray(read_map(folder / "truth.txt"), np.int64)
+        else:  # one class: the truth is the identity
+            root = Path(task["root"]) / "meshes"
+            X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
+            truth = np.arange(X.n_vertices)
         pts = ProtocolSamples.for_mesh(X).points
         solver = DistanceSolver(Y.V, Y.F)
         o = PRESETS[task["preset"]]
@@ -52,17 +67,17 @@ def run_pair(task: dict) -> dict:
         steps = []
         landmarks: list[int] = []
         for step in range(task["steps"] + 1):
-            err = geodesic_errors(Y, res.p2p_xy, pts, pts, solver=solver)
+            err = geodesic_errors(Y, res.p2p_xy, truth[pts], pts, solver=solver)
             s = summarise(err)
             steps.append({"landmarks": len(landmarks), "within_0.025": s["within_0.025"], "within_0.05": s["within_0.05"],
                           "confidence": res.confidence.value if res.confidence else None,
-                          "exact": bool(all(res.p2p_xy[v] == v for v in landmarks)), "kept": _kept(res),
+                          "exact": bool(all(res.p2p_xy[v] == truth[v] for v in landmarks)), "kept": _kept(res),
                           "candidates": res.init_info.get("restarts")})
             if step == task["steps"] or s["within_0.05"] >= task.get("stop_at", 101.0):
                 break  # the user stops adding landmarks
             order = [int(v) for v in pts[np.argsort(-err)] if int(v) not in landmarks]
             landmarks.append(order[0])
-            lm = np.array([[v, v] for v in landmarks])
+            lm = np.array([[v, truth[v]] for v in landmarks])
             res = match(X, Y, o, landmarks=lm, init=np.asarray(res.p2p_xy), parallel=False)
     return {**task, "steps": steps}
 
@@ -77,14 +92,20 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--stop-at", type=float, default=101.0,
                     help="stop adding landmarks to a pair once its map reaches this %% within 0.05 (default: never)")
+    ap.add_argument("--variant", default=None, help="a stress_set.py variant of the target (remeshed, coarse, ...)")
     a = ap.parse_args()
     root = data_dir() / a.data
-    out = Path(a.out) / "landmark_loop"
+    out = Path(a.out) / ("landmark_loop" + (f"_{a.variant}" if a.variant else ""))
     out.mkdir(parents=True, exist_ok=True)
     pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     tasks = [{"root": str(root), "source": s, "target": t, "steps": a.steps, "preset": a.preset,
-              "stop_at": a.stop_at} for s, t in pairs
+              "stop_at": a.stop_at, "variant": a.variant} for s, t in pairs
              if not (out / f"{s}_to_{t}.json").exists()]
+    if a.variant:
+        from stress_set import variant_folder
+
+        for t in tasks:
+            t["folder"] = str(variant_folder(Path(a.out) / "stress", root / "meshes", t["source"], t["target"], a.variant))
     with ProcessPoolExecutor(a.jobs) as pool:
         for fut in as_completed([pool.submit(run_pair, t) for t in tasks]):
             r = fut.result()
@@ -92,7 +113,7 @@ def main() -> None:
             print(r["source"], r["target"], [s["within_0.05"] for s in r["steps"]], file=sys.stderr)
     results = [json.loads((out / f"{s}_to_{t}.json").read_text()) for s, t in pairs if (out / f"{s}_to_{t}.json").exists()]
     write_json(out / "summary.json", {"machine": machine(), "preset": a.preset, "steps": a.steps, "stop_at": a.stop_at,
-                                      "pairs": results})
+                                      "variant": a.variant, "pairs": results})
     import matplotlib
 
     matplotlib.use("Agg")

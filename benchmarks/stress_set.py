@@ -77,12 +77,27 @@ def make_variant(V: np.ndarray, F: np.ndarray, variant: str, rng) -> tuple[np.nd
     return V2, F2, truth
 
 
-def main() -> None:
-    from _common import data_dir, write_json
-
+def variant_folder(out: Path, root: Path, source: str, target: str, variant: str) -> Path:
+    """``out/<source>_to_<target>_<variant>/`` (``source.off``, ``target.off``, ``truth.txt``), made from the
+    meshes in ``root`` unless it is there already; the noise and the motion are seeded by the names."""
     from icskm_core import read_mesh
     from icskm_core.io import write_map
     from icskm_core.mesh import write_off
+
+    folder = out / f"{source}_to_{target}_{variant}"
+    if not (folder / "truth.txt").exists():
+        X, Y = read_mesh(root / f"{source}.off"), read_mesh(root / f"{target}.off")
+        rng = np.random.default_rng(list(f"{source}_{target}_{variant}".encode()))
+        V2, F2, truth = make_variant(Y.V, Y.F, variant, rng)
+        folder.mkdir(parents=True, exist_ok=True)
+        write_off(folder / "source.off", X.V, X.F)
+        write_off(folder / "target.off", V2, F2)
+        write_map(folder / "truth.txt", truth)  # written last: a folder without it is made again
+    return folder
+
+
+def main() -> None:
+    from _common import data_dir, write_json
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out")
@@ -95,16 +110,8 @@ def main() -> None:
     pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     index = []
     for s, t in pairs:
-        X, Y = read_mesh(root / f"{s}.off"), read_mesh(root / f"{t}.off")
         for variant in a.variants.split(","):
-            folder = out / f"{s}_to_{t}_{variant}"
-            if not (folder / "truth.txt").exists():
-                rng = np.random.default_rng(list(f"{s}_{t}_{variant}".encode()))
-                V2, F2, truth = make_variant(Y.V, Y.F, variant, rng)
-                folder.mkdir(parents=True, exist_ok=True)
-                write_off(folder / "source.off", X.V, X.F)
-                write_off(folder / "target.off", V2, F2)
-                write_map(folder / "truth.txt", truth)
+            folder = variant_folder(out, root, s, t, variant)
             index.append({"pair": f"{s}_to_{t}", "variant": variant, "folder": str(folder), "source": s, "target": t})
             print(f"{folder.name}", file=sys.stderr)
     write_json(out / "index.json", index)

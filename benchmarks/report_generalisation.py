@@ -469,7 +469,7 @@ def _falls(f: dict) -> str:
     return f"{f['falls']} ({f['largest']:.1f})" if f["falls"] else "0"
 
 
-def _loop_comparison(now: list[dict], other: dict, prev: dict) -> list[str]:
+def _loop_comparison(now: list[dict], other: dict, prev: dict, right: str = "the code above") -> list[str]:
     """The same loop with other code (another stop's, a variant tried; ``prev``: its rows by pair), per class:
     reached 95, landmarks needed, falls."""
     both = [r for r in now if (r["source"], r["target"]) in prev]
@@ -478,7 +478,7 @@ def _loop_comparison(now: list[dict], other: dict, prev: dict) -> list[str]:
     classes: dict[str, list] = {}
     for r in both:
         classes.setdefault(r["source"].rstrip("0123456789"), []).append(r)
-    L = [f"The same loop run with {other['label'] or 'other code'} (left of each arrow) and with the code above "
+    L = [f"The same loop run with {other['label'] or 'other code'} (left of each arrow) and with {right} "
          "(right): pairs that reach 95 % within 0.05, the most landmarks one of them needed, and the falls of more "
          "than 1 point from one landmark to the next (the largest of them).", "",
          "| class | pairs | reach 95 | most landmarks | falls > 1 point (largest) |", "|---|---|---|---|---|"]
@@ -505,10 +505,27 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
               "(*Adaptive effort*); since the careful probe of a mirror image (stop 15) it is right and flagged. The "
               "loop from the automatic map, with the code of stop 16 and beside it with the code of stop 15:", ""]
         L += _loop_set(scape, _loop(bench / "landmark_loop_scape_other"), "these pairs")
+    for variant, what in STRESS_LOOPS.items():
+        stressed = _loop(bench / f"landmark_loop_{variant}")
+        if stressed is None:
+            continue
+        plain = {"label": "the plain targets", "pairs": [r for r in loop["pairs"] if (r["source"], r["target"]) in
+                                                         {(q["source"], q["target"]) for q in stressed["pairs"]}]}
+        L += [f"### The loop on {variant} targets", "",
+              f"The same loop with the target rewritten by `benchmarks/stress_set.py` ({what}; `landmark_loop.py "
+              f"--variant {variant}`): no shared triangulation, the truth through the nearest vertex, each landmark "
+              "paired with its true partner on the rewritten target.", ""]
+        L += _loop_set(stressed, plain, f"one per TOSCA class, {variant}", right=f"the {variant} targets")
     return L
 
 
-def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
+#: the stress-set variants whose loop is reported (``landmark_loop.py --variant``), and what each is
+STRESS_LOOPS = {"remeshed": "isotropic remeshing at about the same resolution",
+                "noisy": "remeshed, every vertex moved along its normal by noise of 0.2 x the mean edge",
+                "coarse": "remeshed at twice the edge length"}
+
+
+def _loop_set(loop: dict, other: dict | None, what: str, right: str = "the code above") -> list[str]:
     """One set's loop (and the same loop with ``other`` code, OUT/landmark_loop*_other with a LABEL naming it)."""
     pairs = loop["pairs"]
     n = max(len(r["steps"]) for r in pairs)
@@ -531,7 +548,7 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
           + (f", the largest {f['largest']:.1f} points." if f["falls"] else "."), ""]
     prev = {} if other is None else _by_pair(other)
     if other is not None:
-        L += _loop_comparison(pairs, other, prev)
+        L += _loop_comparison(pairs, other, prev, right)
     by_class: dict[str, list] = {}
     for r in pairs:
         by_class.setdefault(r["source"].rstrip("0123456789"), []).append(r)
@@ -547,7 +564,7 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
             L.append(f"| {c} | {len(rs)} | " + " | ".join("" if w is None else f"{w:.1f}" for w in worst)
                      + f" | {'never' if None in fs else max(fs)} |")
         L += ["", "<details><summary>Every pair</summary>", ""]
-    was = " | other: to 95" if prev else ""
+    was = f" | {'plain' if right != 'the code above' else 'other'}: to 95" if prev else ""
     L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95" + was + " |", "|---|" + "---|" * (n + 1 + bool(prev))]
     for r in pairs:
         p = prev.get((r["source"], r["target"]))
@@ -562,8 +579,10 @@ def _loop_set(loop: dict, other: dict | None, what: str) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 16, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Re-measured at stop 16, with a warm start's map given refined as a candidate of its own "
+            f"re-measured at stops 12 to 17, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Measured at stop 17, with the code of stop 16 and the landmark misfit used from 3 landmarks on "
+            "(`MISFIT_LANDMARKS`, which changes none of stop 16's loop steps): *The loop on remeshed targets*. "
+            "Re-measured at stop 16, with a warm start's map given refined as a candidate of its own "
             "(`_Matcher._given_kept`): *The studio's loop* (the 18 TOSCA pairs that add landmarks and the two SCAPE "
             "pairs; the 27 TOSCA pairs whose automatic map is already at 95 % within 0.05 run no warm start, so their "
             "rows are stop 13's). Re-measured at stop 15, with the careful probe of a mirror image in the init: the SCAPE and "

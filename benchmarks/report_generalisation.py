@@ -505,6 +505,7 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
               "(*Adaptive effort*); since the careful probe of a mirror image (stop 15) it is right and flagged. The "
               "loop from the automatic map, with the code of stop 16 and beside it with the code of stop 15:", ""]
         L += _loop_set(scape, _loop(bench / "landmark_loop_scape_other"), "these pairs")
+    L += tie_section(bench)
     for variant, what in STRESS_LOOPS.items():
         stressed = _loop(bench / f"landmark_loop_{variant}")
         if stressed is None:
@@ -517,6 +518,39 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
               "paired with its true partner on the rewritten target.", ""]
         L += _loop_set(stressed, plain, f"one per TOSCA class, {variant}", right=f"the {variant} targets")
     return L
+
+
+def tie_section(bench: Path) -> list[str]:
+    """How ``pipeline.TIE`` was chosen: ``effort_policy.confidence_ties`` on the effort rows (OUT/effort/)."""
+    import json
+
+    from effort_policy import TIE_GRID, confidence_ties
+
+    rows_file = bench / "effort" / "rows_default_runs-3.jsonl"
+    if not rows_file.exists():
+        return []
+    t = confidence_ties([json.loads(ln) for ln in rows_file.read_text().splitlines() if ln.strip()])
+    pct = lambda v: "" if v is None else f"{100 * v:.0f} %"  # noqa: E731
+    L = ["### How finely confidence ranks two maps of one reading", "",
+         "Between the run kept and the map given, refined, a warm start keeps the more confident when the two "
+         "maps agree (`_Matcher._given_kept`). How far that can be trusted: how often the more confident of two "
+         f"runs is the more accurate, over the {t['pairs']} pairs of runs of one pair whose maps agree (agreement "
+         ">= `RIVALS`) and whose % within 0.05 differ, automatic starts of the development and stress pairs "
+         "(*Adaptive effort*'s rows):", "",
+         "| confidence difference | run pairs | the more confident is the more accurate |", "|---|---|---|"]
+    L += [f"| {b['from']:g} to {b['to']:g} | {b['n']} | {pct(b['right'])} |" for b in t["bins"]]
+    L += ["", "Leave one class out, the smallest difference of "
+          f"{', '.join(f'{v:g}' for v in TIE_GRID)} from which the more confident is the more accurate at least "
+          f"{100 * t['level']:.0f} % of the time on the other classes (all classes: {t['all']:g}), and how often it "
+          "is on the class itself, above and below that difference:", "",
+          "| class | run pairs | difference chosen on the others | at or above it: confidence right | below it: confidence right |",
+          "|---|---|---|---|---|"]
+    share = lambda v, n: f"{pct(v)} of {n}" if n else "none"  # noqa: E731
+    L += [f"| {r['class']} | {r['pairs']} | {r['tie']:g} | {share(r['above_right'], r['above'])} | "
+          f"{share(r['below_right'], r['below'])} |" for r in t["loco"]]
+    return L + ["", "Below 0.01 confidence is a coin flip between two readings of one map, and on the cats it ranks "
+                "them no better than chance at any difference: where a warm start's two maps agree and their "
+                "confidences are close, the one kept is not the more accurate more often than the other.", ""]
 
 
 #: the stress-set variants whose loop is reported (``landmark_loop.py --variant``), and what each is

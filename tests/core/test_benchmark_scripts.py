@@ -1,0 +1,56 @@
+"""Benchmark scripts whose output the docs quote: the stress set's truth (exact when a mesh is rewritten to
+itself, near when remeshed) and the confidence-resolution study of effort_policy.py."""
+
+import sys
+
+import numpy as np
+import pytest
+
+from tests.conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import effort_policy  # noqa: E402
+import stress_set  # noqa: E402
+
+
+def test_the_truth_is_exact_on_a_mesh_rewritten_to_itself(blob_pair):
+    X, _ = blob_pair
+    assert np.array_equal(stress_set.truth_through_nearest(X.V, X.V), np.arange(X.n_vertices))
+    # the same mesh with its vertices renumbered: the truth is the renumbering
+    order = np.random.default_rng(0).permutation(X.n_vertices)  # new vertex r is old vertex order[r]
+    truth = stress_set.truth_through_nearest(X.V, X.V[order])
+    assert np.array_equal(order[truth], np.arange(X.n_vertices))
+
+
+def test_a_remeshed_target_has_its_own_triangulation_and_a_near_truth(blob_pair):
+    pytest.importorskip("gpytoolbox")
+    _, Y = blob_pair
+    V2, F2, truth = stress_set.make_variant(Y.V, Y.F, "remeshed", np.random.default_rng(0))
+    assert len(V2) != len(Y.V) or not np.array_equal(F2, Y.F)
+    edge = stress_set.mean_edge(Y.V, Y.F)
+    gap = np.linalg.norm(V2[truth] - Y.V, axis=1)
+    assert gap.max() < edge, (gap.max(), edge)  # every original vertex has a remeshed vertex within an edge
+    assert 0.5 < len(V2) / len(Y.V) < 2.0, (len(V2), len(Y.V))  # about the same resolution
+
+
+def _rows(pairs):
+    """Effort rows of two runs each, the second agreeing with the first: (class, confidences, % within 0.05)."""
+    return [{"class": c, "runs_scored": [
+        {"confidence": {"value": c0}, "within_0.05": a0, "agree_with": []},
+        {"confidence": {"value": c1}, "within_0.05": a1, "agree_with": [0.9]}]} for c, (c0, c1), (a0, a1) in pairs]
+
+
+def test_the_confidence_resolution_is_the_smallest_difference_that_ranks_maps():
+    # from 0.05 on the more confident run is the more accurate; below it, the less confident one
+    pairs = [(c, (0.80, 0.80 + d), (90.0, 90.0 + (1 if d >= 0.05 else -1))) for c in ("cat", "dog", "horse")
+             for d in (0.005, 0.015, 0.03, 0.045, 0.05, 0.06, 0.1)]
+    pairs.append(("cat", (0.8, 0.9), (90.0, 90.0)))  # equal accuracy: not counted
+    pairs.append(("dog", (0.8, 0.9), (10.0, 95.0)))
+    t = effort_policy.confidence_ties(_rows(pairs))
+    assert t["pairs"] == 22 and t["all"] == 0.05, t
+    assert [r["tie"] for r in t["loco"]] == [0.05, 0.05, 0.05]
+    assert all(r["above_right"] == 1.0 and r["below_right"] == 0.0 for r in t["loco"]), t["loco"]
+    # rivals (agreement below RIVALS) are not two readings of one map: left out
+    rivals = _rows([("cat", (0.8, 0.9), (10.0, 95.0))])
+    rivals[0]["runs_scored"][1]["agree_with"] = [0.1]
+    assert effort_policy.confidence_ties(rivals)["pairs"] == 0

@@ -615,7 +615,7 @@ def header() -> str:
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
             f"re-measured at stops 12 to 17, on {machine()}; the runs two at a time or more (seconds are not speed "
             "figures). Measured at stop 17, with the code of stop 16 and the landmark misfit used from 3 landmarks on "
-            "(`MISFIT_LANDMARKS`, which changes none of stop 16's loop steps): *The loop on remeshed targets*. "
+            "(`MISFIT_LANDMARKS`, which changes none of stop 16's loop steps): *The loop on remeshed targets*, on noisy and on coarse ones, and *How finely confidence ranks two maps of one reading* (from the effort rows of stop 12 and 15). "
             "Re-measured at stop 16, with a warm start's map given refined as a candidate of its own "
             "(`_Matcher._given_kept`): *The studio's loop* (the 18 TOSCA pairs that add landmarks and the two SCAPE "
             "pairs; the 27 TOSCA pairs whose automatic map is already at 95 % within 0.05 run no warm start, so their "

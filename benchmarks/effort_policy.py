@@ -247,14 +247,14 @@ def analyse(rows: list[dict], slack: float, rank: str = "engine") -> dict:
 
 
 #: the confidence differences tried as the smallest that ranks two maps (:func:`confidence_ties`)
-TIE_GRID = (0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08)
+RANKING_GRID = (0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08)
 
 
 def confidence_ties(rows: list[dict], level: float = 0.8) -> dict:
     """When does confidence tell two maps of one reading apart?  Over every two runs of a pair whose maps agree
     (``map_agreement`` >= ``RIVALS``) and whose % within 0.05 differ: how often the more confident is the more
     accurate, by the size of the confidence difference (``bins``); and, leave one class out, the smallest
-    difference of :data:`TIE_GRID` from which the more confident is the more accurate at least ``level`` of the
+    difference of :data:`RANKING_GRID` from which the more confident is the more accurate at least ``level`` of the
     time on the other classes, scored on the class (``loco``).  A warm start keeps the more confident of two
     agreeing maps (``pipeline._Matcher._given_kept``): this is how far that rule can be trusted."""
     import numpy as np
@@ -274,10 +274,10 @@ def confidence_ties(rows: list[dict], level: float = 0.8) -> dict:
         return [bool(np.sign(dc) == np.sign(da)) for _, dc, da in ps]
 
     def smallest(ps):
-        return next((t for t in TIE_GRID if (sel := right([p for p in ps if abs(p[1]) >= t]))
+        return next((t for t in RANKING_GRID if (sel := right([p for p in ps if abs(p[1]) >= t]))
                      and np.mean(sel) >= level), None)
 
-    edges = (0.0,) + TIE_GRID[:1] + (0.02, 0.04, 0.08, 1.0)
+    edges = (0.0, 0.01, 0.02, 0.04, 0.08, 1.0)
     bins = [{"from": lo, "to": hi, "n": len(sel := right([p for p in pairs if lo <= abs(p[1]) < hi])),
              "right": float(np.mean(sel)) if sel else None} for lo, hi in zip(edges, edges[1:])]
     loco = []
@@ -285,7 +285,7 @@ def confidence_ties(rows: list[dict], level: float = 0.8) -> dict:
         t = smallest([p for p in pairs if p[0] != c])
         mine = [p for p in pairs if p[0] == c]
         above, below = right([p for p in mine if abs(p[1]) >= t]), right([p for p in mine if abs(p[1]) < t])
-        loco.append({"class": c, "pairs": len(mine), "tie": t, "above": len(above),
+        loco.append({"class": c, "pairs": len(mine), "difference": t, "above": len(above),
                      "above_right": float(np.mean(above)) if above else None, "below": len(below),
                      "below_right": float(np.mean(below)) if below else None})
     return {"pairs": len(pairs), "level": level, "bins": bins, "loco": loco, "all": smallest(pairs)}

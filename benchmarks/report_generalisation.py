@@ -505,7 +505,7 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
               "(*Adaptive effort*); since the careful probe of a mirror image (stop 15) it is right and flagged. The "
               "loop from the automatic map, with the code of stop 16 and beside it with the code of stop 15:", ""]
         L += _loop_set(scape, _loop(bench / "landmark_loop_scape_other"), "these pairs")
-    L += tie_section(bench)
+    L += confidence_ranking_section(bench)
     for variant, what in STRESS_LOOPS.items():
         stressed = _loop(bench / f"landmark_loop_{variant}")
         if stressed is None:
@@ -516,15 +516,16 @@ def loop_section(bench: Path, docs: Path) -> list[str]:
               f"The same loop with the target rewritten by `benchmarks/stress_set.py` ({what}; `landmark_loop.py "
               f"--variant {variant}`): no shared triangulation, the truth through the nearest vertex, each landmark "
               "paired with its true partner on the rewritten target.", ""]
-        L += _loop_set(stressed, plain, f"one per TOSCA class, {variant}", right=f"the {variant} targets")
+        L += _loop_set(stressed, plain, f"one per TOSCA class, {variant}", right=f"the {variant} targets",
+                       column="plain")
     return L
 
 
-def tie_section(bench: Path) -> list[str]:
+def confidence_ranking_section(bench: Path) -> list[str]:
     """How ``pipeline.TIE`` was chosen: ``effort_policy.confidence_ties`` on the effort rows (OUT/effort/)."""
     import json
 
-    from effort_policy import TIE_GRID, confidence_ties
+    from effort_policy import RANKING_GRID, confidence_ties
 
     rows_file = bench / "effort" / "rows_default_runs-3.jsonl"
     if not rows_file.exists():
@@ -540,13 +541,13 @@ def tie_section(bench: Path) -> list[str]:
          "| confidence difference | run pairs | the more confident is the more accurate |", "|---|---|---|"]
     L += [f"| {b['from']:g} to {b['to']:g} | {b['n']} | {pct(b['right'])} |" for b in t["bins"]]
     L += ["", "Leave one class out, the smallest difference of "
-          f"{', '.join(f'{v:g}' for v in TIE_GRID)} from which the more confident is the more accurate at least "
+          f"{', '.join(f'{v:g}' for v in RANKING_GRID)} from which the more confident is the more accurate at least "
           f"{100 * t['level']:.0f} % of the time on the other classes (all classes: {t['all']:g}), and how often it "
           "is on the class itself, above and below that difference:", "",
           "| class | run pairs | difference chosen on the others | at or above it: confidence right | below it: confidence right |",
           "|---|---|---|---|---|"]
     share = lambda v, n: f"{pct(v)} of {n}" if n else "none"  # noqa: E731
-    L += [f"| {r['class']} | {r['pairs']} | {r['tie']:g} | {share(r['above_right'], r['above'])} | "
+    L += [f"| {r['class']} | {r['pairs']} | {r['difference']:g} | {share(r['above_right'], r['above'])} | "
           f"{share(r['below_right'], r['below'])} |" for r in t["loco"]]
     return L + ["", "Below 0.01 confidence is a coin flip between two readings of one map, and on the cats it ranks "
                 "them no better than chance at any difference: where a warm start's two maps agree and their "
@@ -559,7 +560,8 @@ STRESS_LOOPS = {"remeshed": "isotropic remeshing at about the same resolution",
                 "coarse": "remeshed at twice the edge length"}
 
 
-def _loop_set(loop: dict, other: dict | None, what: str, right: str = "the code above") -> list[str]:
+def _loop_set(loop: dict, other: dict | None, what: str, right: str = "the code above",
+              column: str = "other") -> list[str]:
     """One set's loop (and the same loop with ``other`` code, OUT/landmark_loop*_other with a LABEL naming it)."""
     pairs = loop["pairs"]
     n = max(len(r["steps"]) for r in pairs)
@@ -598,7 +600,7 @@ def _loop_set(loop: dict, other: dict | None, what: str, right: str = "the code 
             L.append(f"| {c} | {len(rs)} | " + " | ".join("" if w is None else f"{w:.1f}" for w in worst)
                      + f" | {'never' if None in fs else max(fs)} |")
         L += ["", "<details><summary>Every pair</summary>", ""]
-    was = f" | {'plain' if right != 'the code above' else 'other'}: to 95" if prev else ""
+    was = f" | {column}: to 95" if prev else ""
     L += ["| pair | " + " | ".join(str(i) for i in range(n)) + " | to 95" + was + " |", "|---|" + "---|" * (n + 1 + bool(prev))]
     for r in pairs:
         p = prev.get((r["source"], r["target"]))

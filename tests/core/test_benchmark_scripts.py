@@ -48,7 +48,7 @@ def test_the_confidence_resolution_is_the_smallest_difference_that_ranks_maps():
     pairs.append(("dog", (0.8, 0.9), (10.0, 95.0)))
     t = effort_policy.confidence_ties(_rows(pairs))
     assert t["pairs"] == 22 and t["all"] == 0.05, t
-    assert [r["tie"] for r in t["loco"]] == [0.05, 0.05, 0.05]
+    assert [r["difference"] for r in t["loco"]] == [0.05, 0.05, 0.05]
     assert all(r["above_right"] == 1.0 and r["below_right"] == 0.0 for r in t["loco"]), t["loco"]
     # rivals (agreement below RIVALS) are not two readings of one map: left out
     rivals = _rows([("cat", (0.8, 0.9), (10.0, 95.0))])

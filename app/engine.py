@@ -106,8 +106,7 @@ def match_events(source, target, opts, pairs, init, truth=None, evaluate=False):
             last_distortion = last_distortion if ev.state is None else ev.state.distortion
             last_map = ev.maps[0]
             yield Progress(ev.name, f"{ev.name}: {ev.detail}")
-            yield frames("the best run kept" if ev.state is not None else "the map given, refined, kept",
-                         last_distortion, *ev.maps)
+            yield frames("the best run kept" if ev.state is not None else f"{ev.kind}, kept", last_distortion, *ev.maps)
         elif isinstance(ev, P.PolishStep):  # both maps refined on every vertex
             last_map = ev.state.p2p_xy
             yield frames(f"{ev.name} {ev.detail}", last_distortion, ev.state.p2p_xy, ev.state.p2p_yx)

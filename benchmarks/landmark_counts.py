@@ -48,7 +48,7 @@ def run_one(task: dict) -> dict:
     from icskm_core import PRESETS, read_mesh
     from icskm_core.bench import pyfm_zoomout
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
-    from icskm_core.pipeline import match
+    from icskm_core.pipeline import ZOOMOUT_KIND, match
 
     with threadpool_limits(1):
         root = Path(task["root"]) / "meshes"
@@ -63,14 +63,42 @@ def run_one(task: dict) -> dict:
             # one run from the landmarks' own start (max_runs=1): the figures are the landmarks' doing
             o = replace(PRESETS[task["preset"]], landmark_weight=w, landmark_width=width or 0.05,
                         landmark_rule=rule if rule != "-" else "fixed", max_runs=1)
-            r = match(X, Y, o, landmarks=pairs, init="landmarks", parallel=False)
+            seen = _Candidates()
+            r = match(X, Y, o, landmarks=pairs, init="landmarks", parallel=False, progress=seen)
             p2p_xy, p2p_yx = r.p2p_xy, r.p2p_yx
         seconds = time.perf_counter() - t
         pts = ProtocolSamples.for_mesh(X).points
         s = summarise(geodesic_errors(Y, p2p_xy, pts, pts))
+        extra = {}
+        if task["method"] != "pyfm-zoomout" and seen.zoomout is not None:
+            # both candidates scored against the truth: any margin of the keep rule can be replayed (zoomout_loco)
+            scored = {c["kind"]: c["confidence"] for c in r.init_info["restarts"]}
+            extra = {"candidates": {"run": {"summary": summarise(geodesic_errors(Y, seen.run_map(), pts, pts)),
+                                            "confidence": scored["run"]},
+                                    "zoomout": {"summary": summarise(geodesic_errors(Y, seen.zoomout, pts, pts)),
+                                                "confidence": scored[ZOOMOUT_KIND]}},
+                     "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run", "timings": r.timings}
     exact = float(np.mean(p2p_xy[lm] == lm))
     exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[lm] == lm))
-    return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds}
+    return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds, **extra}
+
+
+class _Candidates:
+    """A match's progress callback that keeps the run's last state and the ZoomOut candidate's map."""
+
+    def __init__(self):
+        self.last = self.zoomout = None
+
+    def __call__(self, ev):
+        from icskm_core.pipeline import Phase, PolishStep
+
+        if not isinstance(ev, Phase):
+            self.last = ev
+        elif isinstance(ev, PolishStep) and ev.name == "refine":
+            self.zoomout = ev.state.p2p_xy  # the last refine step is the candidate's map
+
+    def run_map(self):
+        return self.last.p2p_xy
 
 
 def setting(r: dict) -> tuple:

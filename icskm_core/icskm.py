@@ -118,6 +118,12 @@ class Options:
         :data:`~icskm_core.confidence.LOW`), up to this many in all; 1 (or
         at most ``restarts``) = none.  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
+    landmark_zoomout : bool
+        With a landmark start (``init="landmarks"``), ZoomOut from the
+        landmarks' functional map (:mod:`icskm_core.zoomout`), refined, is a
+        candidate beside the runs, kept when clearly more confident
+        (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
+        :func:`~icskm_core.pipeline.match_iter`.
     polish : int
         Iterations of the bijective refinement run on the final maps
         (:mod:`icskm_core.refine`, every vertex, both directions); 0 = none
@@ -145,6 +151,7 @@ class Options:
     restarts: int = 1
     init_rank: str = "distortion"
     max_runs: int = 1
+    landmark_zoomout: bool = False
     polish: int = 0
     seed: int = 0
 

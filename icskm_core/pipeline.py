@@ -23,6 +23,7 @@ from .orientation import CONFIDENT, OrientationProbe
 from .refine import bijective_refine_iter, pullback_C, pullback_residual
 from .spectrum import Spectrum, compute_spectra
 from .validation import check_landmarks, check_map
+from .zoomout import zoomout_iter
 
 log = logging.getLogger(__name__)
 
@@ -74,8 +75,8 @@ class RunStarted(Phase):
 
 @dataclass(frozen=True, kw_only=True)
 class RunScored(Phase):
-    """A run ended and was scored ("candidate"); ``kind``: "run", or "map given, refined" (a warm start's
-    given map refined, :data:`REFINE_GIVEN`)."""
+    """A run ended and was scored ("candidate"); ``kind``: "run", :data:`GIVEN_KIND` (a warm start's
+    given map refined, :data:`REFINE_GIVEN`) or :data:`ZOOMOUT_KIND` (ZoomOut from a landmark start, refined)."""
 
     run: int
     score: float | None
@@ -89,12 +90,14 @@ class RunScored(Phase):
 @dataclass(frozen=True, kw_only=True)
 class RunSelected(Phase):
     """The run kept ("select"): its last state and both dense maps.  When a given map refined is kept
-    (:data:`REFINE_GIVEN`), ``state`` is None and ``C`` the refined map's functional map."""
+    (:data:`REFINE_GIVEN`), or ZoomOut from the landmarks (:data:`ZOOMOUT_MARGIN`), ``state`` is None and ``C``
+    the kept map's functional map."""
 
     run: int
     state: IterationState | None
     maps: tuple
     C: np.ndarray | None = None
+    kind: str = "run"  # or "the map given, refined", "ZoomOut from the landmarks" (then state is None)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -282,7 +285,9 @@ class _Matcher:
             # landmarks' own start is its runner-up (see initial_start)
             self.budget = max(self.n_runs, 1 + self._warm_alternatives())
         # a given map's run is compared with the given map refined (see runs): its confidence is needed
-        self.scored = self.budget > 1 or not isinstance(self.init, str)
+        # and so is the ZoomOut candidate of a landmark start
+        self.scored = (self.budget > 1 or not isinstance(self.init, str)
+                       or (self.init == "landmarks" and o.landmark_zoomout))
         # one orientation probe for the init, the runs and the confidence (the init's own is built alike)
         needed = self.scored or self.confidence or (isinstance(self.init, str) and self.init == "auto")
         self.probe = OrientationProbe(self.mesh_x, seed=o.seed) if needed else None
@@ -380,7 +385,35 @@ class _Matcher:
             refined = yield from self._refine_given(start.p2p, len(cands))
             if self._given_kept(refined, next(c for c in cands if c[1] == best[1])):
                 best = refined[:5]
+        if self._zoomout_applies(start) and best is not None:
+            zo = yield from self._zoomout_candidate(start.C, len(cands))
+            if self._zoomout_kept(zo, best):
+                best = zo[:5]
         return best
+
+    def _zoomout_applies(self, start) -> bool:
+        """A landmark start (``init="landmarks"``) with ``Options.landmark_zoomout``: ZoomOut from the landmarks'
+        functional map is a candidate beside the runs (:mod:`icskm_core.zoomout`)."""
+        return self.options.landmark_zoomout and start.kind == "landmarks" and start.C is not None
+
+    def _zoomout_candidate(self, C0, run):
+        """ZoomOut from the landmarks' start (one ``zoomout`` phase per size of k), refined as a given map is
+        (:meth:`_refine_given`) and scored like a run."""
+        o = self.options
+        for st in zoomout_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, C0, k=o.k, seed=o.seed,
+                               anchors=self.anchors, dense_nn=o.dense_nn):
+            yield Phase("zoomout", f"k {st.k}/{st.k_final}", st.seconds)
+        return (yield from self._refine_given(st.p2p_xy, run, ZOOMOUT_KIND))
+
+    def _zoomout_kept(self, zo, best) -> bool:
+        """Is the ZoomOut candidate kept over the run kept?  Only when its confidence is higher by
+        :data:`ZOOMOUT_MARGIN` or more: below that, which of two maps is the more accurate is close to a coin
+        flip (BENCHMARKS.md, *How finely confidence ranks two maps of one reading*), and ZoomOut, with no kernel
+        weights and no regulariser, can be far worse than the runs on a non-isometric pair."""
+        kept = zo[4].value >= best[4].value + ZOOMOUT_MARGIN
+        log.info("ZoomOut from the landmarks: confidence %.2f against the run's %.2f: %s kept", zo[4].value,
+                 best[4].value, "ZoomOut" if kept else "the run")
+        return kept
 
     def _given_kept(self, given, run) -> bool:
         """A warm start (the studio's loop): is the map given, refined, kept over the run kept?
@@ -403,10 +436,11 @@ class _Matcher:
                  "the map given, refined," if kept else "the run")
         return kept
 
-    def _refine_given(self, p2p_xy, run):
+    def _refine_given(self, p2p_xy, run, kind: str | None = None):
         """The given map refined (:data:`REFINE_GIVEN` iterations of the bijective refinement at the full k,
         the landmarks in its searches, from the map and its inverse through its functional map), scored as a
-        run (:meth:`_candidate`, with ``last`` None)."""
+        run (:meth:`_candidate`, with ``last`` None); ``kind``: :data:`GIVEN_KIND` unless told."""
+        kind = kind or GIVEN_KIND
         t = time.perf_counter()
         k = self.options.k
         Px, Py = self.sx.evecs[:, :k], self.sy.evecs[:, :k]
@@ -418,10 +452,10 @@ class _Matcher:
         log.debug("the map given and its inverse: %.2fs", time.perf_counter() - t)
         for r in bijective_refine_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, self.sy.mass, p_xy, p_yx, k=k,
                                        iters=REFINE_GIVEN, search=self.options.dense_nn, anchors=self.anchors):
-            yield PolishStep("refine", f"{r.iteration}/{r.n_iterations} (the map given)", r.seconds, state=r)
+            yield PolishStep("refine", f"{r.iteration}/{r.n_iterations} ({kind})", r.seconds, state=r)
             p_xy, p_yx = r.p2p_xy, r.p2p_yx
         maps = _RunMaps(None, (p_xy, p_yx))
-        return (yield from self._candidate(run, maps, None, 0, "the map given, refined"))
+        return (yield from self._candidate(run, maps, None, 0, kind))
 
     def _unsure(self, conf) -> bool:
         """Is another run worth its time?  Automatic starts: below ``UNSURE`` (measured on every run of the
@@ -446,7 +480,7 @@ class _Matcher:
         yield RunScored("candidate", f"{what or f'run {run + 1}'}: {detail}orientation {orientation:+.2f}, confidence {conf.value:.2f}, "
                                      f"descriptors {descriptor:.3f}{detail_lm}",
                         time.perf_counter() - t, run=run, score=score, orientation=orientation, confidence=conf,
-                        descriptor=descriptor, kind="run" if what is None else "map given, refined", misfit=misfit)
+                        descriptor=descriptor, kind="run" if what is None else what, misfit=misfit)
         # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
         # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
         # development pairs), among unsure ones the most confident
@@ -481,8 +515,9 @@ class _Matcher:
                 p_xy, p_yx = maps.both()
                 k = self.options.k
                 C = pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[p_xy, :k]).T  # Phi_y[p_xy] C ~ Phi_x
-                yield RunSelected("select", f"the map given, refined, kept (confidence {conf.value:.2f})", 0.0,
-                                  run=run, state=None, maps=(p_xy, p_yx), C=C)
+                what = "the map given, refined," if isinstance(self.init, np.ndarray) else "ZoomOut from the landmarks"
+                yield RunSelected("select", f"{what} kept (confidence {conf.value:.2f})", 0.0,
+                                  run=run, state=None, maps=(p_xy, p_yx), C=C, kind=what.rstrip(","))
             elif self.runs_done > 1 or isinstance(self.init, np.ndarray):  # more than one candidate
                 log.info("restarts: run %d of %d kept (confidence %.2f)", run + 1, self.runs_done, conf.value)
                 yield RunSelected("select", f"run {run + 1} of {self.runs_done} kept", 0.0, run=run, state=last,
@@ -554,6 +589,12 @@ REFINE_GIVEN = 3
 #: and with one landmark it pointed the wrong way on SCAPE mesh021 -> mesh026 (0.0416 for the 36 %-right run
 #: against 0.0453 for the 95 %-right map; ad hoc).  The landmarks' own start needs as many.
 MISFIT_LANDMARKS = 3
+#: the candidates' kinds beside "run": a warm start's given map refined, ZoomOut from the landmarks' start refined
+GIVEN_KIND = "map given, refined"
+ZOOMOUT_KIND = "zoomout from the landmarks, refined"
+#: how much more confident the ZoomOut candidate must be to be kept (the confidence difference above which the more
+#: confident of two agreeing runs was the more accurate 4 times in 5, leave one class out: BENCHMARKS.md)
+ZOOMOUT_MARGIN = 0.04
 
 
 def keep_run(keys: list, descriptors: list, agreement) -> int:
@@ -665,12 +706,14 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             elif isinstance(ev, MapsReady):
                 timings["final_map"] = ev.seconds
                 polished = (ev.p2p_xy, ev.p2p_yx)
+            elif ev.name == "zoomout":
+                timings["zoomout"] = timings.get("zoomout", 0.0) + ev.seconds
             elif isinstance(ev, PolishStep):
-                timings[ev.name] = timings.get(ev.name, 0.0) + ev.seconds  # "polish", or "refine" (a given map)
+                timings[ev.name] = timings.get(ev.name, 0.0) + ev.seconds  # "polish", or "refine" (a candidate)
                 polished = (ev.state.p2p_xy, ev.state.p2p_yx)
             if isinstance(ev, (SpectrumReady, AnchorsReady)) or ev.name == "init":
                 t_it = time.perf_counter()
-            elif isinstance(ev, (RunSelected, MapsReady, PolishStep)) and t_end is None:
+            elif (isinstance(ev, (RunSelected, MapsReady, PolishStep)) or ev.name == "zoomout") and t_end is None:
                 t_end = time.perf_counter() - ev.seconds  # the iterations (and the scoring of restarts) ended here
         else:
             state = ev

@@ -148,6 +148,39 @@ def loco(rows: list[dict]) -> dict:
     return out
 
 
+#: the margins the ZoomOut candidate's keep rule is replayed with (inf: the candidate off)
+MARGINS = (0.0, 0.02, 0.04, 0.06, 0.08, 0.1, float("inf"))
+
+
+def zoomout_margins(rows: list[dict]) -> dict:
+    """The keep rule of a landmark start's ZoomOut candidate (kept when its confidence is higher by ``m`` or more),
+    replayed for every margin of :data:`MARGINS` on the rows that scored both candidates against the truth, and
+    chosen leave one class out: each class scored with the margin best on the *other* classes (mean % within
+    0.05, then 0.025; ties to the larger margin, which keeps the runs' map more often)."""
+    import re
+
+    import numpy as np
+
+    both = [r for r in rows if r.get("candidates")]
+    cls = lambda r: "mesh" if r["source"].startswith("mesh") else re.sub(r"\d+$", "", r["source"])  # noqa: E731
+
+    def pick(r, m):
+        c = r["candidates"]
+        return c["zoomout"] if c["zoomout"]["confidence"] >= c["run"]["confidence"] + m else c["run"]
+
+    def score(rs, m):
+        return (float(np.mean([pick(r, m)["summary"]["within_0.05"] for r in rs])),
+                float(np.mean([pick(r, m)["summary"]["within_0.025"] for r in rs])), m)
+
+    out = {"pooled": {str(m): score(both, m)[:2] for m in MARGINS}, "loco": {}}
+    for c in sorted({cls(r) for r in both}):
+        others, mine = [r for r in both if cls(r) != c], [r for r in both if cls(r) == c]
+        m = max(MARGINS, key=lambda m: score(others, m)) if others else MARGINS[-1]
+        out["loco"][c] = {"margin": m, "pairs_counts": len(mine), "chosen": score(mine, m)[:2],
+                          "off": score(mine, float("inf"))[:2], "shipped": score(mine, 0.04)[:2]}
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out")
@@ -187,7 +220,8 @@ def main() -> None:
                        f"({r['seconds']:.0f}s)")
     rows = [r for r in done.values() if r["preset"] in (a.preset, "-")]  # every stored run of this preset (and pyFM)
     write_json(out / f"summary_{a.data}_{a.preset}.json", {"machine": machine(), "preset": a.preset,
-                                                           "loco": loco(rows), "rows": rows})
+                                                           "loco": loco(rows), "zoomout": zoomout_margins(rows),
+                                                           "rows": rows})
     print(json.dumps(loco(rows), indent=1))
 
 

@@ -612,6 +612,95 @@ def _loop_set(loop: dict, other: dict | None, what: str, right: str = "the code 
     return L + [""]
 
 
+def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
+    """Stop 18: ZoomOut from the landmarks' start as a candidate beside the runs (``landmark_counts.py`` rows that
+    scored both candidates against the truth), with pyFM's ZoomOut where its rows are at hand."""
+    import numpy as np
+
+    sets = [(d, load_json(bench / "landmark_counts" / f"summary_{d}_default.json")) for d in ("tosca", "scape")]
+    sets = [(d, sm) for d, sm in sets if sm is not None and any(r.get("candidates") for r in sm["rows"])]
+    if not sets:
+        return []
+    f = lambda s: f"{s['within_0.025']:.1f} / {s['within_0.05']:.1f}"  # noqa: E731
+    L = ["## Landmark starts: ZoomOut from the landmarks beside the runs", "",
+         "`benchmarks/landmark_counts.py --weights 1 --widths 0.05`, the `default` preset as shipped at stop 18 (one "
+         "run from the landmarks' start, `max_runs=1`, the shipped landmark features), nested random ground-truth "
+         "landmarks (the first 3, 5, 10, 20, 50 of one seeded draw per pair, the draw of the tables below). Beside the "
+         "run, ZoomOut from the same start (`icskm_core.zoomout`: k from 20 to 200 in steps of 5 on a 5000-vertex "
+         "sample, the landmarks in every search), refined as a warm start's given map is (3 iterations of the "
+         "bijective refinement), is scored like a run and kept when its confidence is higher by `ZOOMOUT_MARGIN` "
+         f"= 0.04 or more. Both candidates were scored against the truth in every row; {machine()}, two runs at a "
+         "time. % within 0.025 / 0.05; *runs*: the map the preset gave before this stop (the run alone).", ""]
+    pyfm_all = {}
+    for d, sm in sets:
+        rows = [r for r in sm["rows"] if r.get("candidates")]
+        pyfm = {(r["source"], r["target"], r["count"]): r["summary"] for r in sm["rows"] if r["method"] == "pyfm-zoomout"}
+        pyfm_all.update(pyfm)
+        L += [f"**{d.upper() if d == 'tosca' else 'SCAPE'}**", "",
+              "| pair | landmarks | runs | ZoomOut, refined | confidence: run / ZoomOut | kept | pyFM ZoomOut |",
+              "|---|---|---|---|---|---|---|"]
+        for r in sorted(rows, key=lambda r: (r["source"], r["target"], r["count"])):
+            c = r["candidates"]
+            pf = pyfm.get((r["source"], r["target"], r["count"]))
+            L.append(f"| {r['source']} -> {r['target']} | {r['count']} | {f(c['run']['summary'])} | "
+                     f"{f(c['zoomout']['summary'])} | {c['run']['confidence']:.3f} / {c['zoomout']['confidence']:.3f} | "
+                     f"{'**' + f(r['summary']) + '**' if r['kept'] == 'zoomout' else f(r['summary'])} | "
+                     f"{f(pf) if pf else 'not run'} |")
+        L.append("")
+    rows = [r for _, sm in sets for r in sm["rows"] if r.get("candidates")]
+    kept = [r for r in rows if r["kept"] == "zoomout"]
+    gains = [r["summary"]["within_0.05"] - r["candidates"]["run"]["summary"]["within_0.05"] for r in kept]
+    missed = [r for r in rows if r["kept"] == "run"
+              and r["candidates"]["zoomout"]["summary"]["within_0.05"] > r["candidates"]["run"]["summary"]["within_0.05"] + 1]
+
+    def falls(key):
+        by = {}
+        for r in rows:
+            by.setdefault((r["source"], r["target"]), []).append((r["count"], key(r)))
+        out = []
+        for v in by.values():
+            v = [w for _, w in sorted(v)]
+            out += [a - b for a, b in zip(v, v[1:])]
+        return max(out) if out else 0.0
+
+    now, before = lambda r: r["summary"]["within_0.05"], lambda r: r["candidates"]["run"]["summary"]["within_0.05"]  # noqa: E731
+    at50 = [r for r in rows if r["count"] == 50]
+    L += [f"ZoomOut kept in {len(kept)} of {len(rows)} (pair, count) cells"
+          + (f", each time gaining {min(gains):+.1f} to {max(gains):+.1f} points within 0.05" if gains else "")
+          + f"; cells where it was more than a point better within 0.05 and not kept: {len(missed)}"
+          + (" (" + ", ".join(f"{r['source']} -> {r['target']} at {r['count']}" for r in missed) + ")" if missed else "")
+          + f". Largest fall of % within 0.05 from one count to the next: {falls(now):.1f} points (runs alone: "
+          f"{falls(before):.1f}). At 50 landmarks: {min(now(r) for r in at50):.1f} to {max(now(r) for r in at50):.1f} % "
+          f"within 0.05 (runs alone: {min(before(r) for r in at50):.1f} to {max(before(r) for r in at50):.1f}).", ""]
+    both = [r for r in rows if (r["source"], r["target"], r["count"]) in pyfm_all]
+    if both:
+        def ahead(r, key, t):
+            return key(r)[f"within_{t}"] >= pyfm_all[(r["source"], r["target"], r["count"])][f"within_{t}"]
+        for name, key in (("shipped", lambda r: r["summary"]), ("runs alone", lambda r: r["candidates"]["run"]["summary"])):
+            a5, a25 = sum(ahead(r, key, "0.05") for r in both), sum(ahead(r, key, "0.025") for r in both)
+            ab = sum(ahead(r, key, "0.05") and ahead(r, key, "0.025") for r in both)
+            L.append(f"Against pyFM ZoomOut from the same landmarks ({name}): at or ahead at 0.05 in {a5} of {len(both)} "
+                     f"cells, at 0.025 in {a25}, at both in {ab}.")
+        L.append("")
+    secs = [r["timings"].get("zoomout", 0.0) + r["timings"].get("refine", 0.0) for r in rows]
+    L += [f"The candidate's cost (ZoomOut and its refinement): median {np.median(secs):.1f} s per run, at most "
+          f"{max(secs):.1f} s; the whole run's median {np.median([r['seconds'] for r in rows]):.0f} s.", ""]
+    from landmark_counts import MARGINS, zoomout_margins
+
+    z = zoomout_margins(rows)
+    name = lambda m: "off (never kept)" if m == float("inf") else f"{m:g}"  # noqa: E731
+    L += ["The keep rule replayed for other margins on the same rows (mean % within 0.05 / 0.025 over the cells):", "",
+          "| margin | " + " | ".join(name(m) for m in MARGINS) + " |", "|---|" + "---|" * len(MARGINS),
+          "| all cells | " + " | ".join(f"{z['pooled'][str(m)][0]:.2f} / {z['pooled'][str(m)][1]:.2f}" for m in MARGINS)
+          + " |", "", "Leave one class out (each class scored with the margin best on the *other* classes; ties to the "
+          "larger margin):", "", "| class | cells | margin chosen on the others | chosen | off | shipped (0.04) |",
+          "|---|---|---|---|---|---|"]
+    for c, v in z["loco"].items():
+        L.append(f"| {c} | {v['pairs_counts']} | {name(v['margin'])} | {v['chosen'][0]:.1f} / {v['chosen'][1]:.1f} | "
+                 f"{v['off'][0]:.1f} / {v['off'][1]:.1f} | {v['shipped'][0]:.1f} / {v['shipped'][1]:.1f} |")
+    return L + [""]
+
+
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
@@ -647,7 +736,7 @@ def block(bench: Path) -> str:
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", header()]
     L += (confidence_section(bench, docs) + effort_section(bench) + careful_section(bench) + rerun_section(bench)
-          + landmark_rerun_section(bench) + landmark_sections(bench, docs))
+          + landmark_rerun_section(bench) + zoomout_section(bench, docs) + landmark_sections(bench, docs))
     return "\n".join(L + [END])
 
 
@@ -657,7 +746,8 @@ def write(bench: Path) -> None:
 
 SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + careful_section(bench)
                         + rerun_section(bench) + landmark_rerun_section(bench)),
-            "loop": ("## The studio's loop", loop_section)}
+            "loop": ("## The studio's loop", loop_section),
+            "zoomout": ("## Landmark starts: ZoomOut from the landmarks", zoomout_section)}
 
 
 def write_sections(bench: Path, names: list[str]) -> None:

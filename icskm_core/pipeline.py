@@ -452,7 +452,7 @@ class _Matcher:
         log.debug("the map given and its inverse: %.2fs", time.perf_counter() - t)
         for r in bijective_refine_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, self.sy.mass, p_xy, p_yx, k=k,
                                        iters=REFINE_GIVEN, search=self.options.dense_nn, anchors=self.anchors):
-            yield PolishStep("refine", f"{r.iteration}/{r.n_iterations} ({kind})", r.seconds, state=r)
+            yield PolishStep("refine", f"{r.iteration}/{r.n_iterations} ({_PHASE_LABELS[kind]})", r.seconds, state=r)
             p_xy, p_yx = r.p2p_xy, r.p2p_yx
         maps = _RunMaps(None, (p_xy, p_yx))
         return (yield from self._candidate(run, maps, None, 0, kind))
@@ -595,6 +595,7 @@ ZOOMOUT_KIND = "zoomout from the landmarks, refined"
 #: how much more confident the ZoomOut candidate must be to be kept (the confidence difference above which the more
 #: confident of two agreeing runs was the more accurate 4 times in 5, leave one class out: BENCHMARKS.md)
 ZOOMOUT_MARGIN = 0.04
+_PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}
 
 
 def keep_run(keys: list, descriptors: list, agreement) -> int:

@@ -54,3 +54,24 @@ def test_the_confidence_resolution_is_the_smallest_difference_that_ranks_maps():
     rivals = _rows([("cat", (0.8, 0.9), (10.0, 95.0))])
     rivals[0]["runs_scored"][1]["agree_with"] = [0.1]
     assert effort_policy.confidence_ties(rivals)["pairs"] == 0
+
+
+def _lc_row(source, conf_run, run, conf_zo, zo):
+    cand = lambda c, w: {"confidence": c, "summary": {"within_0.05": w, "within_0.025": w - 10}}  # noqa: E731
+    return {"source": source, "candidates": {"run": cand(conf_run, run), "zoomout": cand(conf_zo, zo)}}
+
+
+def test_the_zoomout_keep_rule_is_replayed_per_margin_and_chosen_on_the_other_classes():
+    import landmark_counts
+
+    rows = [  # humans: ZoomOut right and far more confident; cats: ZoomOut wrong and a little more confident
+        _lc_row("mesh001", 0.90, 96.0, 0.98, 99.5), _lc_row("mesh007", 0.85, 92.0, 0.96, 97.0),
+        _lc_row("david0", 0.90, 95.0, 0.97, 99.0),
+        _lc_row("cat0", 0.84, 94.0, 0.855, 72.0), _lc_row("dog0", 0.82, 96.0, 0.83, 90.0)]
+    z = landmark_counts.zoomout_margins(rows)
+    assert z["pooled"]["0.0"][0] == pytest.approx((99.5 + 97 + 99 + 72 + 90) / 5)
+    assert z["pooled"]["inf"][0] == pytest.approx((96 + 92 + 95 + 94 + 96) / 5)
+    # a margin of 0.02 to 0.06 keeps the humans' ZoomOut and the cats' runs; the tie goes to the larger margin
+    assert z["loco"]["cat"]["margin"] == 0.06 and z["loco"]["cat"]["chosen"][0] == 94.0
+    assert z["loco"]["mesh"]["chosen"][0] == pytest.approx((99.5 + 97) / 2)
+    assert z["loco"]["mesh"]["off"][0] == pytest.approx((96 + 92) / 2)

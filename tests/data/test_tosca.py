@@ -137,3 +137,23 @@ def test_thorough_from_landmarks_escapes_a_mirrored_landmark_start(data):
     assert res.init_info["kept_run"] > 0, runs  # not the landmarks' own run
     s = _score(X, Y, res.p2p_xy)
     assert s["within_0.05"] >= 93, (s, runs)
+
+
+def test_zoomout_from_the_landmarks_untwists_an_arm_the_runs_turn(data):
+    """SCAPE mesh001 -> mesh002 from 5 random landmarks (benchmarks/landmark_counts.py's draw): the runs turn an
+    arm about its own axis (96.3 % within 0.05, confidence 0.92); ZoomOut from the landmarks' start keeps it
+    (99.5, confidence 0.98) and, more confident by the margin, is kept."""
+    import hashlib
+
+    from icskm_core.pipeline import ZOOMOUT_KIND
+
+    X = read_mesh(data / "scape/meshes/mesh001.off")
+    Y = read_mesh(data / "scape/meshes/mesh002.off")
+    seed = int.from_bytes(hashlib.sha256(b"mesh001_to_mesh002").digest()[:4], "little")
+    lm = np.random.default_rng(seed).choice(X.n_vertices, size=50, replace=False)[:5]
+    res = match(X, Y, PRESETS["default"], landmarks=np.stack([lm, lm], 1), init="landmarks")
+    rows = res.init_info["restarts"]
+    assert rows[res.init_info["kept_run"]]["kind"] == ZOOMOUT_KIND, rows
+    s = _score(X, Y, res.p2p_xy)
+    assert s["within_0.05"] >= 99, s
+    np.testing.assert_array_equal(res.p2p_xy[lm], lm)

@@ -1,0 +1,88 @@
+"""ZoomOut from a landmark start (icskm_core.zoomout) and its place among a landmark start's candidates."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from icskm_core import PRESETS
+from icskm_core.anchors import landmark_anchors
+from icskm_core.icskm import map_from_C
+from icskm_core.mesh import Mesh
+from icskm_core.pipeline import ZOOMOUT_KIND, match
+from icskm_core.refine import pullback_C
+from icskm_core.spectrum import compute_spectra
+from icskm_core.zoomout import zoomout_iter
+
+
+@pytest.fixture(scope="module")
+def renumbered(blob_pair):
+    """The blob with its vertices renumbered: an exact isometry whose truth is a known permutation."""
+    X, _ = blob_pair
+    perm = np.random.default_rng(4).permutation(X.n_vertices)  # new vertex i is old vertex perm[i]
+    inv = np.argsort(perm)
+    return X, Mesh(X.V[perm], inv[X.F], name="x renumbered"), inv  # truth: source vertex v -> inv[v]
+
+
+def test_zoomout_grows_k_step_by_step_and_mends_a_noisy_start(renumbered):
+    X, Y, truth = renumbered
+    sx, sy = compute_spectra([X, Y], 40, cache=False, parallel=False)
+    # the truth's C at k0 = 10 (map_from_C's convention: Phi_y[truth] C ~ Phi_x), spoilt by noise
+    C0 = pullback_C(sx.evecs[:, :10], sx.mass, sy.evecs[truth, :10]).T
+    C0 = C0 + 0.4 * np.random.default_rng(0).standard_normal(C0.shape) / np.sqrt(10)
+    start = map_from_C(C0, sx.evecs, sy.evecs)
+    # every vertex sampled: on a 642-vertex blob a smaller sample estimates the projection too coarsely at k = 40
+    steps = list(zoomout_iter(sx.evecs, sy.evecs, sx.mass, C0, k=40, step=5, samples=10_000))
+    assert [s.k for s in steps] == [10, 15, 20, 25, 30, 35, 40]
+    assert all(s.p2p_xy is None for s in steps[:-1])
+    assert np.mean(start == truth) < 0.5  # measured 0.27
+    assert np.mean(steps[-1].p2p_xy == truth) > 0.95  # measured 1.0
+
+
+def test_zoomout_keeps_the_landmarks(renumbered):
+    X, Y, truth = renumbered
+    sx, sy = compute_spectra([X, Y], 30, cache=False, parallel=False)
+    src = np.array([3, 200, 555])
+    lm = np.stack([src, (truth[src] + 11) % Y.n_vertices], 1)  # off the truth: pinned means pinned
+    a = landmark_anchors(X, Y, lm)
+    C0 = np.eye(10)
+    p = list(zoomout_iter(sx.evecs, sy.evecs, sx.mass, C0, k=30, samples=300, anchors=a))[-1].p2p_xy
+    np.testing.assert_array_equal(p[src], lm[:, 1])
+
+
+@pytest.mark.parametrize("margin, kept", [(-1.0, "zoomout"), (1.0, "run")])
+def test_a_landmark_start_keeps_zoomout_only_when_clearly_more_confident(blob_pair, monkeypatch, margin, kept):
+    """The ZoomOut candidate is scored like a run and kept only with ZOOMOUT_MARGIN more confidence:
+    a margin below any difference keeps it, one above every difference never does."""
+    import icskm_core.pipeline as P
+
+    monkeypatch.setattr(P, "ZOOMOUT_MARGIN", margin)
+    X, Y = blob_pair
+    src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
+    lm = np.stack([src, src], 1)
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1)
+    assert o.landmark_zoomout
+    events = []
+    res = match(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False, progress=events.append)
+    rows = res.init_info["restarts"]
+    assert [r["kind"] for r in rows] == ["run", ZOOMOUT_KIND], rows
+    assert any(getattr(e, "name", None) == "zoomout" for e in events)
+    refined = [e.state.p2p_xy for e in events if isinstance(e, P.PolishStep) and e.name == "refine"][-1]
+    if kept == "zoomout":
+        assert res.init_info["kept_run"] == 1
+        np.testing.assert_array_equal(res.p2p_xy, refined)
+    else:
+        assert res.init_info.get("kept_run", 0) == 0
+        last_run_state = [e for e in events if isinstance(e, P.IterationState)][-1]
+        np.testing.assert_array_equal(res.p2p_xy, last_run_state.p2p_xy)
+    np.testing.assert_array_equal(res.p2p_xy[src], src)
+    np.testing.assert_array_equal(res.p2p_yx[src], src)
+
+
+def test_the_paper_preset_has_no_zoomout_candidate(blob_pair):
+    X, Y = blob_pair
+    src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
+    o = replace(PRESETS["paper"], k=30, iters=4, samples=300)
+    assert not o.landmark_zoomout
+    res = match(X, Y, o, landmarks=np.stack([src, src], 1), init="landmarks", cache=False, parallel=False)
+    assert all(r["kind"] != ZOOMOUT_KIND for r in res.init_info.get("restarts", []))

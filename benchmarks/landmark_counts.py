@@ -72,11 +72,12 @@ def run_one(task: dict) -> dict:
         extra = {}
         if task["method"] != "pyfm-zoomout" and seen.zoomout is not None:
             # both candidates scored against the truth: any margin of the keep rule can be replayed (zoomout_loco)
-            scored = {c["kind"]: c["confidence"] for c in r.init_info["restarts"]}
+            cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
+            scored = {c["kind"]: {q: c[q] for q in cues} for c in r.init_info["restarts"]}
             extra = {"candidates": {"run": {"summary": summarise(geodesic_errors(Y, seen.run_map(), pts, pts)),
-                                            "confidence": scored["run"]},
+                                            **scored["run"]},
                                     "zoomout": {"summary": summarise(geodesic_errors(Y, seen.zoomout, pts, pts)),
-                                                "confidence": scored[ZOOMOUT_KIND]}},
+                                                **scored[ZOOMOUT_KIND]}},
                      "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run", "timings": r.timings}
     exact = float(np.mean(p2p_xy[lm] == lm))
     exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[lm] == lm))

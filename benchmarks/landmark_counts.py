@@ -16,6 +16,7 @@ is the one the class is scored with: the leave-one-class-out table.
 Usage:
   python benchmarks/landmark_counts.py OUT_DIR [--data tosca|scape] [--pairs FILE]
          [--counts 3,5,10,20,50] [--weights 0,1] [--widths 0.1] [--rule fixed|count] [--preset default] [--pyfm] [--jobs 2]
+         [--tag wide]  (OUT/landmark_counts_wide: another set of pairs, kept apart)
 """
 
 from __future__ import annotations
@@ -149,36 +150,44 @@ def loco(rows: list[dict]) -> dict:
     return out
 
 
-#: the margins the ZoomOut candidate's keep rule is replayed with (inf: the candidate off)
-MARGINS = (0.0, 0.02, 0.04, 0.06, 0.08, 0.1, float("inf"))
+#: the keep rule of a landmark start's ZoomOut candidate, replayed: kept when its confidence is higher by MARGIN or
+#: more and its descriptor distance at most (1 + SLACK) x the run's (inf margin: never kept; inf slack: no test)
+MARGINS = (0.0, 0.02, 0.04, 0.06, 0.08, float("inf"))
+SLACKS = (0.0, 0.02, 0.05, 0.1, 0.2, float("inf"))
 
 
-def zoomout_margins(rows: list[dict]) -> dict:
-    """The keep rule of a landmark start's ZoomOut candidate (kept when its confidence is higher by ``m`` or more),
-    replayed for every margin of :data:`MARGINS` on the rows that scored both candidates against the truth, and
-    chosen leave one class out: each class scored with the margin best on the *other* classes (mean % within
-    0.05, then 0.025; ties to the larger margin, which keeps the runs' map more often)."""
+def zoomout_kept(c: dict, margin: float, slack: float) -> bool:
+    """Would the rule (margin, slack) keep the ZoomOut candidate of the row's ``candidates`` ``c``?"""
+    z, r = c["zoomout"], c["run"]
+    return z["confidence"] >= r["confidence"] + margin and z["descriptor_distance"] <= (1 + slack) * r["descriptor_distance"]
+
+
+def zoomout_rules(rows: list[dict]) -> dict:
+    """The keep rule replayed for every (margin, slack) of :data:`MARGINS` x :data:`SLACKS` on the rows that
+    scored both candidates against the truth, and chosen leave one class out: each class scored with the rule best
+    on the *other* classes (mean % within 0.05, then 0.025; ties to the rule that keeps the candidate least:
+    the larger margin, then the smaller slack)."""
     import re
 
     import numpy as np
 
-    both = [r for r in rows if r.get("candidates")]
+    both = [r for r in rows if r.get("candidates") and "descriptor_distance" in r["candidates"]["run"]]
     cls = lambda r: "mesh" if r["source"].startswith("mesh") else re.sub(r"\d+$", "", r["source"])  # noqa: E731
+    rules = [(m, sl) for m in MARGINS for sl in SLACKS]
 
-    def pick(r, m):
-        c = r["candidates"]
-        return c["zoomout"] if c["zoomout"]["confidence"] >= c["run"]["confidence"] + m else c["run"]
+    def score(rs, rule):
+        picked = [r["candidates"]["zoomout" if zoomout_kept(r["candidates"], *rule) else "run"]["summary"] for r in rs]
+        return (float(np.mean([p["within_0.05"] for p in picked])), float(np.mean([p["within_0.025"] for p in picked])),
+                rule[0], -rule[1])
 
-    def score(rs, m):
-        return (float(np.mean([pick(r, m)["summary"]["within_0.05"] for r in rs])),
-                float(np.mean([pick(r, m)["summary"]["within_0.025"] for r in rs])), m)
-
-    out = {"pooled": {str(m): score(both, m)[:2] for m in MARGINS}, "loco": {}}
+    off = (float("inf"), float("inf"))
+    out = {"pooled": {f"{m}/{sl}": score(both, (m, sl))[:2] for m, sl in rules}, "loco": {}}
     for c in sorted({cls(r) for r in both}):
         others, mine = [r for r in both if cls(r) != c], [r for r in both if cls(r) == c]
-        m = max(MARGINS, key=lambda m: score(others, m)) if others else MARGINS[-1]
-        out["loco"][c] = {"margin": m, "pairs_counts": len(mine), "chosen": score(mine, m)[:2],
-                          "off": score(mine, float("inf"))[:2], "shipped": score(mine, 0.04)[:2]}
+        rule = max(rules, key=lambda rl: score(others, rl)) if others else off
+        out["loco"][c] = {"rule": list(rule), "cells": len(mine), "chosen": score(mine, rule)[:2],
+                          "off": score(mine, off)[:2],
+                          "kept": sum(zoomout_kept(r["candidates"], *rule) for r in mine)}
     return out
 
 
@@ -194,6 +203,7 @@ def main() -> None:
     ap.add_argument("--preset", default="default")
     ap.add_argument("--pyfm", action="store_true")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--tag", default="", help="write to OUT/landmark_counts_TAG (another set of pairs, e.g. wide)")
     a = ap.parse_args()
     root = data_dir() / a.data
     pairs_file = Path(a.pairs) if a.pairs else root / "pairs.txt"
@@ -209,7 +219,7 @@ def main() -> None:
             if a.pyfm:
                 tasks.append({**base, "method": "pyfm-zoomout", "preset": "-", "weight": 0.0, "width": 0.0, "rule": "-"})
     tasks = list({row_key(t): t for t in tasks}.values())  # weight 0 is one setting whatever the width
-    out = Path(a.out) / "landmark_counts"
+    out = Path(a.out) / ("landmark_counts" + (f"_{a.tag}" if a.tag else ""))
     out.mkdir(parents=True, exist_ok=True)
     rows_file = out / f"rows_{a.data}.jsonl"
     done = read_rows(rows_file, row_key)
@@ -221,7 +231,7 @@ def main() -> None:
                        f"({r['seconds']:.0f}s)")
     rows = [r for r in done.values() if r["preset"] in (a.preset, "-")]  # every stored run of this preset (and pyFM)
     write_json(out / f"summary_{a.data}_{a.preset}.json", {"machine": machine(), "preset": a.preset,
-                                                           "loco": loco(rows), "zoomout": zoomout_margins(rows),
+                                                           "loco": loco(rows), "zoomout": zoomout_rules(rows),
                                                            "rows": rows})
     print(json.dumps(loco(rows), indent=1))
 

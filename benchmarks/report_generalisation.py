@@ -614,90 +614,123 @@ def _loop_set(loop: dict, other: dict | None, what: str, right: str = "the code 
 
 def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     """Stop 18: ZoomOut from the landmarks' start as a candidate beside the runs (``landmark_counts.py`` rows that
-    scored both candidates against the truth), with pyFM's ZoomOut where its rows are at hand."""
-    import numpy as np
+    scored both candidates against the truth: the subset at every count, and ``--tag wide``, every pair at 5
+    landmarks), the keep rule replayed on the stored cues, with pyFM's ZoomOut where its rows are at hand."""
+    import re
 
-    sets = [(d, load_json(bench / "landmark_counts" / f"summary_{d}_default.json")) for d in ("tosca", "scape")]
-    sets = [(d, sm) for d, sm in sets if sm is not None and any(r.get("candidates") for r in sm["rows"])]
-    if not sets:
+    import numpy as np
+    from landmark_counts import zoomout_kept
+
+    from icskm_core.pipeline import ZOOMOUT_MARGIN, ZOOMOUT_SLACK
+
+    def rows_of(tag):
+        out = []
+        for d in ("tosca", "scape"):
+            sm = load_json(bench / f"landmark_counts{tag}" / f"summary_{d}_default.json")
+            out += [] if sm is None else sm["rows"]
+        return out
+
+    subset, wide = rows_of(""), rows_of("_wide")
+    scored = lambda rs: [r for r in rs if r.get("candidates") and "descriptor_distance" in r["candidates"]["run"]]  # noqa: E731
+    if not scored(subset):
         return []
+    pyfm = {(r["source"], r["target"], r["count"]): r["summary"] for r in subset if r["method"] == "pyfm-zoomout"}
+    kept = lambda r: zoomout_kept(r["candidates"], ZOOMOUT_MARGIN, ZOOMOUT_SLACK)  # noqa: E731
+    now = lambda r: r["candidates"]["zoomout" if kept(r) else "run"]["summary"]  # noqa: E731
+    before = lambda r: r["candidates"]["run"]["summary"]  # noqa: E731
     f = lambda s: f"{s['within_0.025']:.1f} / {s['within_0.05']:.1f}"  # noqa: E731
     L = ["## Landmark starts: ZoomOut from the landmarks beside the runs", "",
-         "`benchmarks/landmark_counts.py --weights 1 --widths 0.05`, the `default` preset as shipped at stop 18 (one "
-         "run from the landmarks' start, `max_runs=1`, the shipped landmark features), nested random ground-truth "
-         "landmarks (the first 3, 5, 10, 20, 50 of one seeded draw per pair, the draw of the tables below). Beside the "
-         "run, ZoomOut from the same start (`icskm_core.zoomout`: k from 20 to 200 in steps of 5 on a 5000-vertex "
-         "sample, the landmarks in every search), refined as a warm start's given map is (3 iterations of the "
-         "bijective refinement), is scored like a run and kept when its confidence is higher by `ZOOMOUT_MARGIN` "
-         f"= 0.04 or more. Both candidates were scored against the truth in every row; {machine()}, two runs at a "
-         "time. % within 0.025 / 0.05; *runs*: the map the preset gave before this stop (the run alone).", ""]
-    pyfm_all = {}
-    for d, sm in sets:
-        rows = [r for r in sm["rows"] if r.get("candidates")]
-        pyfm = {(r["source"], r["target"], r["count"]): r["summary"] for r in sm["rows"] if r["method"] == "pyfm-zoomout"}
-        pyfm_all.update(pyfm)
-        L += [f"**{d.upper() if d == 'tosca' else 'SCAPE'}**", "",
-              "| pair | landmarks | runs | ZoomOut, refined | confidence: run / ZoomOut | kept | pyFM ZoomOut |",
-              "|---|---|---|---|---|---|---|"]
-        for r in sorted(rows, key=lambda r: (r["source"], r["target"], r["count"])):
+         "`benchmarks/landmark_counts.py --weights 1 --widths 0.05`, `default` (one run from the landmarks' start, "
+         "`max_runs=1`, the shipped landmark features), nested random ground-truth landmarks (the first 3, 5, 10, 20, "
+         "50 of one seeded draw per pair, the draw of the tables below). Beside the run, ZoomOut from the same start "
+         "(`icskm_core.zoomout`: k from 20 to 200 in steps of 5 on a 5000-vertex sample, the landmarks in every "
+         "search), refined as a warm start's given map is (3 iterations of the bijective refinement), is scored like "
+         f"a run and kept when its confidence is higher by `ZOOMOUT_MARGIN` = {ZOOMOUT_MARGIN:g} or more and its "
+         f"descriptor distance at most 1 + `ZOOMOUT_SLACK` = {1 + ZOOMOUT_SLACK:g} times the run's. Every row scored "
+         f"both candidates against the truth and stored their cues; the keep rule is replayed on them ({machine()}, "
+         "two runs at a time). % within 0.025 / 0.05; *runs*: the run alone, what a landmark start gave before this "
+         "stop; **bold**: ZoomOut kept.", ""]
+    for d in ("tosca", "scape"):
+        rs = sorted((r for r in scored(subset) if (r["source"].startswith("mesh")) == (d == "scape")),
+                    key=lambda r: (r["source"], r["target"], r["count"]))
+        if not rs:
+            continue
+        L += [f"**{'TOSCA' if d == 'tosca' else 'SCAPE'}**", "",
+              "| pair | landmarks | runs | ZoomOut, refined | confidence: run / ZoomOut | descriptors: run / ZoomOut "
+              "| shipped | pyFM ZoomOut |", "|---|---|---|---|---|---|---|---|"]
+        for r in rs:
             c = r["candidates"]
             pf = pyfm.get((r["source"], r["target"], r["count"]))
-            L.append(f"| {r['source']} -> {r['target']} | {r['count']} | {f(c['run']['summary'])} | "
-                     f"{f(c['zoomout']['summary'])} | {c['run']['confidence']:.3f} / {c['zoomout']['confidence']:.3f} | "
-                     f"{'**' + f(r['summary']) + '**' if r['kept'] == 'zoomout' else f(r['summary'])} | "
-                     f"{f(pf) if pf else 'not run'} |")
+            L.append(f"| {r['source']} -> {r['target']} | {r['count']} | {f(before(r))} | {f(c['zoomout']['summary'])} | "
+                     f"{c['run']['confidence']:.3f} / {c['zoomout']['confidence']:.3f} | "
+                     f"{c['run']['descriptor_distance']:.3f} / {c['zoomout']['descriptor_distance']:.3f} | "
+                     f"{'**' + f(now(r)) + '**' if kept(r) else f(now(r))} | {f(pf) if pf else 'not run'} |")
         L.append("")
-    rows = [r for _, sm in sets for r in sm["rows"] if r.get("candidates")]
-    kept = [r for r in rows if r["kept"] == "zoomout"]
-    gains = [r["summary"]["within_0.05"] - r["candidates"]["run"]["summary"]["within_0.05"] for r in kept]
-    missed = [r for r in rows if r["kept"] == "run"
-              and r["candidates"]["zoomout"]["summary"]["within_0.05"] > r["candidates"]["run"]["summary"]["within_0.05"] + 1]
+    rows = scored(subset)
 
     def falls(key):
         by = {}
         for r in rows:
-            by.setdefault((r["source"], r["target"]), []).append((r["count"], key(r)))
+            by.setdefault((r["source"], r["target"]), []).append((r["count"], key(r)["within_0.05"]))
         out = []
         for v in by.values():
-            v = [w for _, w in sorted(v)]
-            out += [a - b for a, b in zip(v, v[1:])]
+            w = [x for _, x in sorted(v)]
+            out += [a - b for a, b in zip(w, w[1:])]
         return max(out) if out else 0.0
 
-    now, before = lambda r: r["summary"]["within_0.05"], lambda r: r["candidates"]["run"]["summary"]["within_0.05"]  # noqa: E731
     at50 = [r for r in rows if r["count"] == 50]
-    L += [f"ZoomOut kept in {len(kept)} of {len(rows)} (pair, count) cells"
-          + (f", each time gaining {min(gains):+.1f} to {max(gains):+.1f} points within 0.05" if gains else "")
-          + f"; cells where it was more than a point better within 0.05 and not kept: {len(missed)}"
-          + (" (" + ", ".join(f"{r['source']} -> {r['target']} at {r['count']}" for r in missed) + ")" if missed else "")
-          + f". Largest fall of % within 0.05 from one count to the next: {falls(now):.1f} points (runs alone: "
-          f"{falls(before):.1f}). At 50 landmarks: {min(now(r) for r in at50):.1f} to {max(now(r) for r in at50):.1f} % "
-          f"within 0.05 (runs alone: {min(before(r) for r in at50):.1f} to {max(before(r) for r in at50):.1f}).", ""]
-    both = [r for r in rows if (r["source"], r["target"], r["count"]) in pyfm_all]
+    span = lambda key: (f"{min(key(r)['within_0.05'] for r in at50):.1f} to "  # noqa: E731
+                        f"{max(key(r)['within_0.05'] for r in at50):.1f}") if at50 else "not run"
+    L += [f"On these {len(rows)} cells ZoomOut is kept in {sum(map(kept, rows))}. Largest fall of % within 0.05 from one "
+          f"count to the next: {falls(now):.1f} points (runs alone: {falls(before):.1f}). At 50 landmarks: "
+          f"{span(now)} % within 0.05 (runs alone: {span(before)}).", ""]
+    both = [r for r in rows if (r["source"], r["target"], r["count"]) in pyfm]
     if both:
-        def ahead(r, key, t):
-            return key(r)[f"within_{t}"] >= pyfm_all[(r["source"], r["target"], r["count"])][f"within_{t}"]
-        for name, key in (("shipped", lambda r: r["summary"]), ("runs alone", lambda r: r["candidates"]["run"]["summary"])):
-            a5, a25 = sum(ahead(r, key, "0.05") for r in both), sum(ahead(r, key, "0.025") for r in both)
-            ab = sum(ahead(r, key, "0.05") and ahead(r, key, "0.025") for r in both)
-            L.append(f"Against pyFM ZoomOut from the same landmarks ({name}): at or ahead at 0.05 in {a5} of {len(both)} "
-                     f"cells, at 0.025 in {a25}, at both in {ab}.")
+        for name, key in (("shipped", now), ("runs alone", before)):
+            ge = lambda r, t: key(r)[f"within_{t}"] >= pyfm[(r["source"], r["target"], r["count"])][f"within_{t}"]  # noqa: E731
+            L.append(f"Against pyFM ZoomOut from the same landmarks ({name}): at or ahead at 0.05 in "
+                     f"{sum(ge(r, '0.05') for r in both)} of {len(both)} cells, at 0.025 in "
+                     f"{sum(ge(r, '0.025') for r in both)}, at both in {sum(ge(r, '0.05') and ge(r, '0.025') for r in both)}.")
         L.append("")
+    wide = scored(wide)
+    if wide:
+        cls = lambda r: "mesh (SCAPE)" if r["source"].startswith("mesh") else re.sub(r"\d+$", "", r["source"])  # noqa: E731
+        L += [f"Every pair at 5 landmarks (`--tag wide`: the 45 TOSCA pairs, the 10 SCAPE pairs and the 30 extra ones, "
+              f"{len(wide)} pairs): mean % within 0.025 / 0.05 per class, the pairs where ZoomOut is kept, and the pairs "
+              "whose % within 0.05 moves by more than a point:", "",
+              "| class | pairs | runs alone | shipped | ZoomOut kept | better by > 1 | worse by > 1 |", "|---|---|---|---|---|---|---|"]
+        for c in sorted({cls(r) for r in wide}) + ["all"]:
+            rs = [r for r in wide if c == "all" or cls(r) == c]
+            mean = lambda key: {t: float(np.mean([key(r)[t] for r in rs])) for t in ("within_0.025", "within_0.05")}  # noqa: E731
+            diff = [now(r)["within_0.05"] - before(r)["within_0.05"] for r in rs]
+            L.append(f"| {c} | {len(rs)} | {f(mean(before))} | {f(mean(now))} | {sum(map(kept, rs))} | "
+                     f"{sum(d > 1 for d in diff)} | {sum(d < -1 for d in diff)} |")
+        L.append("")
+        rows = rows + [r for r in wide if r["count"] not in {q["count"] for q in rows if q["source"] == r["source"]
+                                                             and q["target"] == r["target"]}]
     secs = [r["timings"].get("zoomout", 0.0) + r["timings"].get("refine", 0.0) for r in rows]
     L += [f"The candidate's cost (ZoomOut and its refinement): median {np.median(secs):.1f} s per run, at most "
           f"{max(secs):.1f} s; the whole run's median {np.median([r['seconds'] for r in rows]):.0f} s.", ""]
-    from landmark_counts import MARGINS, zoomout_margins
+    from landmark_counts import MARGINS, SLACKS, zoomout_rules
 
-    z = zoomout_margins(rows)
-    name = lambda m: "off (never kept)" if m == float("inf") else f"{m:g}"  # noqa: E731
-    L += ["The keep rule replayed for other margins on the same rows (mean % within 0.05 / 0.025 over the cells):", "",
-          "| margin | " + " | ".join(name(m) for m in MARGINS) + " |", "|---|" + "---|" * len(MARGINS),
-          "| all cells | " + " | ".join(f"{z['pooled'][str(m)][0]:.2f} / {z['pooled'][str(m)][1]:.2f}" for m in MARGINS)
-          + " |", "", "Leave one class out (each class scored with the margin best on the *other* classes; ties to the "
-          "larger margin):", "", "| class | cells | margin chosen on the others | chosen | off | shipped (0.04) |",
+    z = zoomout_rules(rows)
+    mname = lambda m: "never" if m == float("inf") else f"{m:g}"  # noqa: E731
+    sname = lambda sl: "no test" if sl == float("inf") else f"{sl:g}"  # noqa: E731
+    L += ["The keep rule replayed on the same rows for other margins (rows) and descriptor slacks (columns: the "
+          "candidate's descriptor distance at most 1 + slack times the run's); mean % within 0.05 / 0.025 over the "
+          "cells:", "", "| margin \\ slack | " + " | ".join(sname(sl) for sl in SLACKS) + " |",
+          "|---|" + "---|" * len(SLACKS)]
+    for m in MARGINS:
+        L.append(f"| {mname(m)} | " + " | ".join(f"{z['pooled'][f'{m}/{sl}'][0]:.2f} / {z['pooled'][f'{m}/{sl}'][1]:.2f}"
+                                            for sl in SLACKS) + " |")
+    L += ["", "Leave one class out (each class scored with the rule best on the *other* classes; ties to the rule that "
+          "keeps the candidate least):", "",
+          "| class | cells | rule chosen on the others (margin, slack) | ZoomOut kept | chosen | never kept |",
           "|---|---|---|---|---|---|"]
     for c, v in z["loco"].items():
-        L.append(f"| {c} | {v['pairs_counts']} | {name(v['margin'])} | {v['chosen'][0]:.1f} / {v['chosen'][1]:.1f} | "
-                 f"{v['off'][0]:.1f} / {v['off'][1]:.1f} | {v['shipped'][0]:.1f} / {v['shipped'][1]:.1f} |")
+        m, sl = v["rule"]
+        L.append(f"| {c} | {v['cells']} | {mname(m)}, {sname(sl)} | {v['kept']} | {v['chosen'][0]:.1f} / "
+                 f"{v['chosen'][1]:.1f} | {v['off'][0]:.1f} / {v['off'][1]:.1f} |")
     return L + [""]
 
 

@@ -49,6 +49,10 @@ $PY benchmarks/effort_policy.py "$OUT"
 $PY benchmarks/truth_isometry.py --json "$OUT/truth_isometry.json"
 $PY benchmarks/landmark_counts.py "$OUT" --weights 0,1 --widths 0.05 --pyfm
 $PY benchmarks/landmark_counts.py "$OUT" --data scape --pairs benchmarks/pairs_scape_subset.txt --weights 1 --widths 0.05 --pyfm
+# stop 18: 5 landmarks on every pair (TOSCA's 45, SCAPE's 10 and the 30 extra), both candidates of a landmark start scored
+grep -hv '^#' benchmarks/pairs_scape_extra.txt "$DATA/scape/pairs.txt" > "$OUT/pairs_scape_all.txt"
+$PY benchmarks/landmark_counts.py "$OUT" --tag wide --data scape --pairs "$OUT/pairs_scape_all.txt" --counts 5 --weights 1 --widths 0.05
+$PY benchmarks/landmark_counts.py "$OUT" --tag wide --counts 5 --weights 1 --widths 0.05
 $PY benchmarks/landmark_check.py "$OUT"
 $PY benchmarks/landmark_loop.py "$OUT"
 $PY benchmarks/quality_map.py "$OUT"

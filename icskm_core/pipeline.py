@@ -387,7 +387,7 @@ class _Matcher:
                 best = refined[:5]
         if self._zoomout_applies(start) and best is not None:
             zo = yield from self._zoomout_candidate(start.C, len(cands))
-            if self._zoomout_kept(zo, best):
+            if self._zoomout_kept(zo, next(c for c in cands if c[1] == best[1])):
                 best = zo[:5]
         return best
 
@@ -406,13 +406,18 @@ class _Matcher:
         return (yield from self._refine_given(st.p2p_xy, run, ZOOMOUT_KIND))
 
     def _zoomout_kept(self, zo, best) -> bool:
-        """Is the ZoomOut candidate kept over the run kept?  Only when its confidence is higher by
-        :data:`ZOOMOUT_MARGIN` or more: below that, which of two maps is the more accurate is close to a coin
-        flip (BENCHMARKS.md, *How finely confidence ranks two maps of one reading*), and ZoomOut, with no kernel
-        weights and no regulariser, can be far worse than the runs on a non-isometric pair."""
-        kept = zo[4].value >= best[4].value + ZOOMOUT_MARGIN
-        log.info("ZoomOut from the landmarks: confidence %.2f against the run's %.2f: %s kept", zo[4].value,
-                 best[4].value, "ZoomOut" if kept else "the run")
+        """Is the ZoomOut candidate kept over the run kept (both as :meth:`_candidate` returns them)?  Only when its confidence is higher by
+        :data:`ZOOMOUT_MARGIN` or more and its map keeps the wave kernel signatures about as well
+        (descriptor distance at most ``1 + ZOOMOUT_SLACK`` times the run's).  ZoomOut has no kernel weights and no
+        regulariser: on a non-isometric pair it can be far worse than the runs and still look more isometric
+        and as oriented (TOSCA cat0 -> cat6 from 10 landmarks: 81.0 % within 0.05 against 93.4, confidence 0.91
+        against 0.84), but its images then no longer look like their sources (descriptor distance 0.57 against
+        0.32).  Both constants are chosen leave one class out (BENCHMARKS.md)."""
+        conf_ok = zo[4].value >= best[4].value + ZOOMOUT_MARGIN
+        desc_ok = zo[5] <= (1 + ZOOMOUT_SLACK) * best[5]
+        kept = conf_ok and desc_ok
+        log.info("ZoomOut from the landmarks: confidence %.2f against the run's %.2f, descriptors %.3f against %.3f: "
+                 "%s kept", zo[4].value, best[4].value, zo[5], best[5], "ZoomOut" if kept else "the run")
         return kept
 
     def _given_kept(self, given, run) -> bool:
@@ -595,6 +600,8 @@ ZOOMOUT_KIND = "zoomout from the landmarks, refined"
 #: how much more confident the ZoomOut candidate must be to be kept (the confidence difference above which the more
 #: confident of two agreeing runs was the more accurate 4 times in 5, leave one class out: BENCHMARKS.md)
 ZOOMOUT_MARGIN = 0.04
+#: and how much worse it may keep the wave kernel signatures (its descriptor distance at most 1 + this times the run's)
+ZOOMOUT_SLACK = 0.05
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}
 
 

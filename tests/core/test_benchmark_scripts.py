@@ -56,22 +56,28 @@ def test_the_confidence_resolution_is_the_smallest_difference_that_ranks_maps():
     assert effort_policy.confidence_ties(rivals)["pairs"] == 0
 
 
-def _lc_row(source, conf_run, run, conf_zo, zo):
-    cand = lambda c, w: {"confidence": c, "summary": {"within_0.05": w, "within_0.025": w - 10}}  # noqa: E731
-    return {"source": source, "candidates": {"run": cand(conf_run, run), "zoomout": cand(conf_zo, zo)}}
+def _lc_row(source, conf_run, desc_run, run, conf_zo, desc_zo, zo):
+    cand = lambda c, d, w: {"confidence": c, "descriptor_distance": d,  # noqa: E731
+                            "summary": {"within_0.05": w, "within_0.025": w - 10}}
+    return {"source": source, "candidates": {"run": cand(conf_run, desc_run, run), "zoomout": cand(conf_zo, desc_zo, zo)}}
 
 
-def test_the_zoomout_keep_rule_is_replayed_per_margin_and_chosen_on_the_other_classes():
+def test_the_zoomout_keep_rule_is_replayed_and_chosen_on_the_other_classes():
     import landmark_counts
 
-    rows = [  # humans: ZoomOut right and far more confident; cats: ZoomOut wrong and a little more confident
-        _lc_row("mesh001", 0.90, 96.0, 0.98, 99.5), _lc_row("mesh007", 0.85, 92.0, 0.96, 97.0),
-        _lc_row("david0", 0.90, 95.0, 0.97, 99.0),
-        _lc_row("cat0", 0.84, 94.0, 0.855, 72.0), _lc_row("dog0", 0.82, 96.0, 0.83, 90.0)]
-    z = landmark_counts.zoomout_margins(rows)
-    assert z["pooled"]["0.0"][0] == pytest.approx((99.5 + 97 + 99 + 72 + 90) / 5)
-    assert z["pooled"]["inf"][0] == pytest.approx((96 + 92 + 95 + 94 + 96) / 5)
-    # a margin of 0.02 to 0.06 keeps the humans' ZoomOut and the cats' runs; the tie goes to the larger margin
-    assert z["loco"]["cat"]["margin"] == 0.06 and z["loco"]["cat"]["chosen"][0] == 94.0
-    assert z["loco"]["mesh"]["chosen"][0] == pytest.approx((99.5 + 97) / 2)
+    rows = [  # humans: ZoomOut right, far more confident, descriptors as well kept
+        _lc_row("mesh001", 0.90, 0.250, 96.0, 0.98, 0.252, 99.5), _lc_row("mesh007", 0.85, 0.30, 92.0, 0.96, 0.30, 97.0),
+        _lc_row("david0", 0.90, 0.20, 95.0, 0.97, 0.20, 99.0),
+        # a cat: ZoomOut wrong yet more confident; its descriptors say so.  A dog: a little more confident, wrong
+        _lc_row("cat0", 0.84, 0.32, 94.0, 0.91, 0.57, 81.0), _lc_row("dog0", 0.82, 0.30, 96.0, 0.83, 0.29, 90.0)]
+    z = landmark_counts.zoomout_rules(rows)
+    assert z["pooled"]["0.0/inf"][0] == pytest.approx((99.5 + 97 + 99 + 81 + 90) / 5)  # confidence alone, no margin
+    assert z["pooled"]["inf/inf"][0] == pytest.approx((96 + 92 + 95 + 94 + 96) / 5)  # never kept
+    # chosen on the others: a margin that leaves the dog's run (0.02 to 0.06: ties to the largest) and a slack
+    # that keeps mesh001's descriptors (0.8 % worse: 0.02 is the smallest)
+    assert z["loco"]["cat"]["rule"] == [0.06, 0.02]
+    assert z["loco"]["cat"]["chosen"][0] == 94.0 and z["loco"]["cat"]["kept"] == 0
+    # the humans chosen on the others (david, cat, dog): no slack needed there, so mesh001's ZoomOut is refused
+    assert z["loco"]["mesh"]["rule"] == [0.06, 0.0]
+    assert z["loco"]["mesh"]["chosen"][0] == pytest.approx((96 + 97) / 2)
     assert z["loco"]["mesh"]["off"][0] == pytest.approx((96 + 92) / 2)

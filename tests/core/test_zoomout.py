@@ -50,13 +50,16 @@ def test_zoomout_keeps_the_landmarks(renumbered):
     np.testing.assert_array_equal(p[src], lm[:, 1])
 
 
-@pytest.mark.parametrize("margin, kept", [(-1.0, "zoomout"), (1.0, "run")])
-def test_a_landmark_start_keeps_zoomout_only_when_clearly_more_confident(blob_pair, monkeypatch, margin, kept):
-    """The ZoomOut candidate is scored like a run and kept only with ZOOMOUT_MARGIN more confidence:
-    a margin below any difference keeps it, one above every difference never does."""
+@pytest.mark.parametrize("margin, slack, kept", [(-1.0, float("inf"), "zoomout"), (1.0, float("inf"), "run"),
+                                                  (-1.0, -1.0, "run")])
+def test_a_landmark_start_keeps_zoomout_only_when_clearly_more_confident_and_as_descriptive(
+        blob_pair, monkeypatch, margin, slack, kept):
+    """The ZoomOut candidate is scored like a run and kept only with ZOOMOUT_MARGIN more confidence and a
+    descriptor distance within ZOOMOUT_SLACK of the run's: either test alone can refuse it."""
     import icskm_core.pipeline as P
 
     monkeypatch.setattr(P, "ZOOMOUT_MARGIN", margin)
+    monkeypatch.setattr(P, "ZOOMOUT_SLACK", slack)
     X, Y = blob_pair
     src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
     lm = np.stack([src, src], 1)

@@ -37,6 +37,12 @@ automatic start, chosen leave one class out in BENCHMARKS.md; below ``LOW``
 after a landmark start: :mod:`icskm_core.confidence`).
 A pair whose first run is confident and whose init found no runner-up
 costs what it cost before.  ``paper`` makes one run.
+
+A landmark start is read twice in every preset but ``paper``
+(``landmark_zoomout``): ZoomOut from the landmarks' start, refined, is a
+candidate beside the runs (:mod:`icskm_core.zoomout`; kept when clearly more
+confident and as descriptive, ``pipeline.ZOOMOUT_MARGIN`` and
+``ZOOMOUT_SLACK``).
 """
 
 from __future__ import annotations

@@ -17,9 +17,10 @@ map is searched once at the end.
 Why it is here: on SCAPE mesh001 -> mesh002 from 5 landmarks an arm comes
 out turned about its own axis from ICSKM's iterations, from the landmarks'
 start and from a right map alike (96.3 % within 0.05), where ZoomOut from
-the same start keeps it (99.7).  On non-isometric cats it does worse than
-ICSKM (cat0 -> cat6: 65.7 against 94.1): it is a candidate beside the runs,
-kept only when clearly more confident (:mod:`icskm_core.pipeline`).  The
+the same start, refined, keeps it (99.5).  On non-isometric cats it does
+worse than ICSKM (cat0 -> cat6 from 10 landmarks: 81.0 against 93.4): it is
+a candidate beside the runs, kept only when clearly more confident and as
+descriptive (:meth:`icskm_core.pipeline._Matcher._zoomout_kept`).  The
 figures are in ``BENCHMARKS.md``.  pyFM has a ZoomOut too, but it is a
 benchmark peer here (its own meshes and spectra), and the loop is a few
 lines once the landmarks must join every search.
@@ -40,8 +41,8 @@ log = logging.getLogger(__name__)
 
 __all__ = ["ZoomOutStep", "zoomout_iter", "zoomout", "SAMPLES", "STEP"]
 
-#: source and target vertices the steps run on (SCAPE mesh001 -> mesh002, 5 landmarks: 2000 kept the arm
-#: turned, 95.9 % within 0.05; 5000: 99.7 %)
+#: source and target vertices the steps run on (SCAPE mesh001 -> mesh002, 5 landmarks, before the refinement:
+#: 2000 kept the arm turned, 95.9 % within 0.05; 5000: 99.7 %; ad hoc, the one pair tried)
 SAMPLES = 5000
 #: growth of k per step (ZoomOut's and pyFM's usual step)
 STEP = 5

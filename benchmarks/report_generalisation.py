@@ -657,14 +657,14 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
             continue
         L += [f"**{'TOSCA' if d == 'tosca' else 'SCAPE'}**", "",
               "| pair | landmarks | runs | ZoomOut, refined | confidence: run / ZoomOut | descriptors: run / ZoomOut "
-              "| shipped | pyFM ZoomOut |", "|---|---|---|---|---|---|---|---|"]
+              "| shipped |" + (" pyFM ZoomOut |" if pyfm else ""), "|---|---|---|---|---|---|---|" + ("---|" if pyfm else "")]
         for r in rs:
             c = r["candidates"]
             pf = pyfm.get((r["source"], r["target"], r["count"]))
             L.append(f"| {r['source']} -> {r['target']} | {r['count']} | {f(before(r))} | {f(c['zoomout']['summary'])} | "
                      f"{c['run']['confidence']:.3f} / {c['zoomout']['confidence']:.3f} | "
                      f"{c['run']['descriptor_distance']:.3f} / {c['zoomout']['descriptor_distance']:.3f} | "
-                     f"{'**' + f(now(r)) + '**' if kept(r) else f(now(r))} | {f(pf) if pf else 'not run'} |")
+                     f"{'**' + f(now(r)) + '**' if kept(r) else f(now(r))} |" + (f" {f(pf) if pf else 'not run'} |" if pyfm else ""))
         L.append("")
     rows = scored(subset)
 
@@ -685,7 +685,10 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
           f"count to the next: {falls(now):.1f} points (runs alone: {falls(before):.1f}). At 50 landmarks: "
           f"{span(now)} % within 0.05 (runs alone: {span(before)}).", ""]
     both = [r for r in rows if (r["source"], r["target"], r["count"]) in pyfm]
-    if both:
+    if not both:
+        L += ["pyFM ZoomOut was not run again at this stop: its maps from the same landmarks are in *ICSKM against pyFM "
+              "ZoomOut from the same landmarks* below (TOSCA; SCAPE at 5 and 20 landmarks).", ""]
+    else:
         for name, key in (("shipped", now), ("runs alone", before)):
             ge = lambda r, t: key(r)[f"within_{t}"] >= pyfm[(r["source"], r["target"], r["count"])][f"within_{t}"]  # noqa: E731
             L.append(f"Against pyFM ZoomOut from the same landmarks ({name}): at or ahead at 0.05 in "
@@ -737,8 +740,12 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 17, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Measured at stop 17, with the code of stop 16 and the landmark misfit used from 3 landmarks on "
+            f"re-measured at stops 12 to 18, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Measured at stop 18, with a landmark start read twice (ZoomOut from the landmarks beside the "
+            "runs, `Options.landmark_zoomout`): *Landmark starts: ZoomOut from the landmarks beside the runs*; the "
+            "sections *Landmarks as constraints* and *ICSKM against pyFM ZoomOut* below it are the landmark start before "
+            "that candidate (its *runs* column), and warm starts (the studio's loop) and automatic starts are unchanged. "
+            "Measured at stop 17, with the code of stop 16 and the landmark misfit used from 3 landmarks on "
             "(`MISFIT_LANDMARKS`, which changes none of stop 16's loop steps): *The loop on remeshed targets*, on noisy and on coarse ones, and *How finely confidence ranks two maps of one reading* (from the effort rows of stop 12 and 15). "
             "Re-measured at stop 16, with a warm start's map given refined as a candidate of its own "
             "(`_Matcher._given_kept`): *The studio's loop* (the 18 TOSCA pairs that add landmarks and the two SCAPE "

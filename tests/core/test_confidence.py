@@ -118,7 +118,9 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     lm = np.stack([np.arange(0, n, n // 5)[:5]] * 2, 1)
     monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(0.75, {"isometry": 1.0, "orientation": 1.0}))
     events = list(P.match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=spectra, parallel=False))
-    assert [e.name for e in events if isinstance(e, P.Phase)].count("candidate") == 1
+    names = [e.name for e in events if isinstance(e, P.Phase)]
+    # one run, no restart; beside it the landmark start's ZoomOut candidate (scored too, never a run)
+    assert "restart" not in names and names.count("candidate") == 1 + o.landmark_zoomout
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
     names, conf = runs(scrambled, [0.1, 0.2])  # the run and the map given refined; never a restart
     assert names.count("candidate") == 2 and "restart" not in names and conf.low and conf.value == 0.2

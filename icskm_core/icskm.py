@@ -121,7 +121,7 @@ class Options:
     landmark_zoomout : bool
         With a landmark start (``init="landmarks"``), ZoomOut from the
         landmarks' functional map (:mod:`icskm_core.zoomout`), refined, is a
-        candidate beside the runs, kept when clearly more confident
+        candidate beside the runs, kept when at least as confident and as descriptive
         (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
     polish : int

@@ -406,8 +406,8 @@ class _Matcher:
         return (yield from self._refine_given(st.p2p_xy, run, ZOOMOUT_KIND))
 
     def _zoomout_kept(self, zo, best) -> bool:
-        """Is the ZoomOut candidate kept over the run kept (both as :meth:`_candidate` returns them)?  Only when its confidence is higher by
-        :data:`ZOOMOUT_MARGIN` or more and its map keeps the wave kernel signatures about as well
+        """Is the ZoomOut candidate kept over the run kept (both as :meth:`_candidate` returns them)?  Only when it is at
+        least as confident (higher by :data:`ZOOMOUT_MARGIN` or more) and its map keeps the wave kernel signatures as well
         (descriptor distance at most ``1 + ZOOMOUT_SLACK`` times the run's).  ZoomOut has no kernel weights and no
         regulariser: on a non-isometric pair it can be far worse than the runs and still look more isometric
         and as oriented (TOSCA cat0 -> cat6 from 10 landmarks: 81.0 % within 0.05 against 93.4, confidence 0.91
@@ -597,11 +597,11 @@ MISFIT_LANDMARKS = 3
 #: the candidates' kinds beside "run": a warm start's given map refined, ZoomOut from the landmarks' start refined
 GIVEN_KIND = "map given, refined"
 ZOOMOUT_KIND = "zoomout from the landmarks, refined"
-#: how much more confident the ZoomOut candidate must be to be kept (the confidence difference above which the more
-#: confident of two agreeing runs was the more accurate 4 times in 5, leave one class out: BENCHMARKS.md)
-ZOOMOUT_MARGIN = 0.04
-#: and how much worse it may keep the wave kernel signatures (its descriptor distance at most 1 + this times the run's)
-ZOOMOUT_SLACK = 0.05
+#: how much more confident the ZoomOut candidate must be to be kept, and how much worse it may keep the wave kernel
+#: signatures (its descriptor distance at most 1 + ZOOMOUT_SLACK times the run's): chosen leave one class out on
+#: every landmark start scored (BENCHMARKS.md; margin 0 for every class, slack 0.02 for 7 of 8)
+ZOOMOUT_MARGIN = 0.0
+ZOOMOUT_SLACK = 0.02
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}
 
 

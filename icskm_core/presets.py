@@ -40,7 +40,7 @@ costs what it cost before.  ``paper`` makes one run.
 
 A landmark start is read twice in every preset but ``paper``
 (``landmark_zoomout``): ZoomOut from the landmarks' start, refined, is a
-candidate beside the runs (:mod:`icskm_core.zoomout`; kept when clearly more
+candidate beside the runs (:mod:`icskm_core.zoomout`; kept when at least as
 confident and as descriptive, ``pipeline.ZOOMOUT_MARGIN`` and
 ``ZOOMOUT_SLACK``).
 """

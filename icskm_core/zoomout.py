@@ -19,7 +19,7 @@ out turned about its own axis from ICSKM's iterations, from the landmarks'
 start and from a right map alike (96.3 % within 0.05), where ZoomOut from
 the same start, refined, keeps it (99.5).  On non-isometric cats it does
 worse than ICSKM (cat0 -> cat6 from 10 landmarks: 81.0 against 93.4): it is
-a candidate beside the runs, kept only when clearly more confident and as
+a candidate beside the runs, kept only when at least as confident and as
 descriptive (:meth:`icskm_core.pipeline._Matcher._zoomout_kept`).  The
 figures are in ``BENCHMARKS.md``.  pyFM has a ZoomOut too, but it is a
 benchmark peer here (its own meshes and spectra), and the loop is a few

@@ -687,7 +687,7 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     both = [r for r in rows if (r["source"], r["target"], r["count"]) in pyfm]
     if not both:
         L += ["pyFM ZoomOut was not run again at this stop: its maps from the same landmarks are in *ICSKM against pyFM "
-              "ZoomOut from the same landmarks* below (TOSCA; SCAPE at 5 and 20 landmarks).", ""]
+              "ZoomOut from the same landmarks* below (TOSCA; SCAPE at 5, 20 and 50 landmarks).", ""]
     else:
         for name, key in (("shipped", now), ("runs alone", before)):
             ge = lambda r, t: key(r)[f"within_{t}"] >= pyfm[(r["source"], r["target"], r["count"])][f"within_{t}"]  # noqa: E731

@@ -599,7 +599,9 @@ GIVEN_KIND = "map given, refined"
 ZOOMOUT_KIND = "zoomout from the landmarks, refined"
 #: how much more confident the ZoomOut candidate must be to be kept, and how much worse it may keep the wave kernel
 #: signatures (its descriptor distance at most 1 + ZOOMOUT_SLACK times the run's): chosen leave one class out on
-#: every landmark start scored (BENCHMARKS.md; margin 0 for every class, slack 0.02 for 7 of 8)
+#: every landmark start scored (BENCHMARKS.md: this rule for 7 of 8 classes; SCAPE's humans get a margin of 0.02 and a
+#: slack of 0.2 from the others, ZoomOut kept on 10 of their 60 starts, 95.3 % within 0.05, against 16 and 95.4 with
+#: this rule and 95.0 never)
 ZOOMOUT_MARGIN = 0.0
 ZOOMOUT_SLACK = 0.02
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}

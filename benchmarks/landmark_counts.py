@@ -158,8 +158,10 @@ SLACKS = (0.0, 0.02, 0.05, 0.1, 0.2, float("inf"))
 
 def zoomout_kept(c: dict, margin: float, slack: float) -> bool:
     """Would the rule (margin, slack) keep the ZoomOut candidate of the row's ``candidates`` ``c``?"""
+    from icskm_core.pipeline import zoomout_wins
+
     z, r = c["zoomout"], c["run"]
-    return z["confidence"] >= r["confidence"] + margin and z["descriptor_distance"] <= (1 + slack) * r["descriptor_distance"]
+    return zoomout_wins(z["confidence"], r["confidence"], z["descriptor_distance"], r["descriptor_distance"], margin, slack)
 
 
 def zoomout_rules(rows: list[dict]) -> dict:

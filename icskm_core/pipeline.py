@@ -413,9 +413,7 @@ class _Matcher:
         and as oriented (TOSCA cat0 -> cat6 from 10 landmarks: 81.0 % within 0.05 against 93.4, confidence 0.91
         against 0.84), but its images then no longer look like their sources (descriptor distance 0.57 against
         0.32).  Both constants are chosen leave one class out (BENCHMARKS.md)."""
-        conf_ok = zo[4].value >= best[4].value + ZOOMOUT_MARGIN
-        desc_ok = zo[5] <= (1 + ZOOMOUT_SLACK) * best[5]
-        kept = conf_ok and desc_ok
+        kept = zoomout_wins(zo[4].value, best[4].value, zo[5], best[5], ZOOMOUT_MARGIN, ZOOMOUT_SLACK)
         log.info("ZoomOut from the landmarks: confidence %.2f against the run's %.2f, descriptors %.3f against %.3f: "
                  "%s kept", zo[4].value, best[4].value, zo[5], best[5], "ZoomOut" if kept else "the run")
         return kept
@@ -605,6 +603,14 @@ ZOOMOUT_KIND = "zoomout from the landmarks, refined"
 ZOOMOUT_MARGIN = 0.0
 ZOOMOUT_SLACK = 0.02
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}
+
+
+def zoomout_wins(conf_zoomout: float, conf_run: float, desc_zoomout: float, desc_run: float, margin: float,
+                 slack: float) -> bool:
+    """The keep rule of a landmark start's ZoomOut candidate (:meth:`_Matcher._zoomout_kept`), on its numbers alone:
+    confidence higher by ``margin`` or more, descriptor distance at most ``1 + slack`` times the run's.  The
+    benchmark replays it for other margins and slacks (``benchmarks/landmark_counts.py``)."""
+    return conf_zoomout >= conf_run + margin and desc_zoomout <= (1 + slack) * desc_run
 
 
 def keep_run(keys: list, descriptors: list, agreement) -> int:

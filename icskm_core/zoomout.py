@@ -28,7 +28,6 @@ lines once the landmarks must join every search.
 
 from __future__ import annotations
 
-import logging
 import time
 from dataclasses import dataclass
 from typing import Iterator
@@ -36,8 +35,6 @@ from typing import Iterator
 import numpy as np
 
 from .icskm import map_from_C
-
-log = logging.getLogger(__name__)
 
 __all__ = ["ZoomOutStep", "zoomout_iter", "zoomout", "SAMPLES", "STEP"]
 

@@ -17,6 +17,13 @@ Usage:
   python benchmarks/landmark_counts.py OUT_DIR [--data tosca|scape] [--pairs FILE]
          [--counts 3,5,10,20,50] [--weights 0,1] [--widths 0.1] [--rule fixed|count] [--preset default] [--pyfm] [--jobs 2]
          [--tag wide]  (OUT/landmark_counts_wide: another set of pairs, kept apart)
+         [--variant remeshed]  (OUT/landmark_counts_remeshed: the target from stress_set.py)
+
+With ``--variant`` (one of ``stress_set.py``'s: remeshed, coarse, fine,
+noisy, moved) the target is the stress set's rewritten one (``OUT/stress/``,
+made if missing): no shared triangulation, the truth through the nearest
+vertex, each landmark paired with its true partner there (a landmark whose
+partner another landmark already has is skipped, so the sets stay nested).
 """
 
 from __future__ import annotations
@@ -49,13 +56,24 @@ def run_one(task: dict) -> dict:
     from icskm_core import PRESETS, read_mesh
     from icskm_core.bench import pyfm_zoomout
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
+    from icskm_core.geodesic import DistanceSolver
     from icskm_core.pipeline import ZOOMOUT_KIND, match
 
     with threadpool_limits(1):
-        root = Path(task["root"]) / "meshes"
-        X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
-        lm = _landmarks(X.n_vertices, f"{task['source']}_to_{task['target']}")[: task["count"]]
-        pairs = np.stack([lm, lm], 1)  # one class: identical vertex order, the truth is the identity
+        if task.get("folder"):  # a stress variant: the target rewritten, the truth through the nearest vertex
+            from icskm_core.io import read_map
+
+            folder = Path(task["folder"])
+            X, Y = read_mesh(folder / "source.off"), read_mesh(folder / "target.off")
+            truth = np.asarray(read_map(folder / "truth.txt"), np.int64)
+        else:  # one class: identical vertex order, the truth is the identity
+            root = Path(task["root"]) / "meshes"
+            X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
+            truth = np.arange(X.n_vertices)
+        drawn = _landmarks(X.n_vertices, f"{task['source']}_to_{task['target']}")
+        drawn = drawn[np.sort(np.unique(truth[drawn], return_index=True)[1])]  # one landmark per partner, order kept
+        lm = drawn[: task["count"]]
+        pairs = np.stack([lm, truth[lm]], 1)
         t = time.perf_counter()
         if task["method"] == "pyfm-zoomout":
             p2p_xy, p2p_yx = pyfm_zoomout(X, Y, pairs), None
@@ -69,19 +87,21 @@ def run_one(task: dict) -> dict:
             p2p_xy, p2p_yx = r.p2p_xy, r.p2p_yx
         seconds = time.perf_counter() - t
         pts = ProtocolSamples.for_mesh(X).points
-        s = summarise(geodesic_errors(Y, p2p_xy, pts, pts))
+        solver = DistanceSolver(Y.V, Y.F)
+        err = lambda p2p: geodesic_errors(Y, p2p, truth[pts], pts, solver=solver)  # noqa: E731
+        s = summarise(err(p2p_xy))
         extra = {}
         if task["method"] != "pyfm-zoomout" and seen.zoomout is not None:
             # both candidates scored against the truth: any margin of the keep rule can be replayed (zoomout_loco)
             cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
             scored = {c["kind"]: {q: c[q] for q in cues} for c in r.init_info["restarts"]}
-            extra = {"candidates": {"run": {"summary": summarise(geodesic_errors(Y, seen.run_map(), pts, pts)),
+            extra = {"candidates": {"run": {"summary": summarise(err(seen.run_map())),
                                             **scored["run"]},
-                                    "zoomout": {"summary": summarise(geodesic_errors(Y, seen.zoomout, pts, pts)),
+                                    "zoomout": {"summary": summarise(err(seen.zoomout)),
                                                 **scored[ZOOMOUT_KIND]}},
                      "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run", "timings": r.timings}
-    exact = float(np.mean(p2p_xy[lm] == lm))
-    exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[lm] == lm))
+    exact = float(np.mean(p2p_xy[lm] == truth[lm]))
+    exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[truth[lm]] == lm))
     return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds, **extra}
 
 
@@ -206,6 +226,7 @@ def main() -> None:
     ap.add_argument("--pyfm", action="store_true")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--tag", default="", help="write to OUT/landmark_counts_TAG (another set of pairs, e.g. wide)")
+    ap.add_argument("--variant", default=None, help="a stress_set.py variant of the target (remeshed, coarse, ...)")
     a = ap.parse_args()
     root = data_dir() / a.data
     pairs_file = Path(a.pairs) if a.pairs else root / "pairs.txt"
@@ -221,7 +242,13 @@ def main() -> None:
             if a.pyfm:
                 tasks.append({**base, "method": "pyfm-zoomout", "preset": "-", "weight": 0.0, "width": 0.0, "rule": "-"})
     tasks = list({row_key(t): t for t in tasks}.values())  # weight 0 is one setting whatever the width
-    out = Path(a.out) / ("landmark_counts" + (f"_{a.tag}" if a.tag else ""))
+    if a.variant:
+        from stress_set import variant_folder
+
+        folders = {(s, t): str(variant_folder(Path(a.out) / "stress", root / "meshes", s, t, a.variant)) for s, t in pairs}
+        for t in tasks:
+            t["folder"], t["variant"] = folders[t["source"], t["target"]], a.variant
+    out = Path(a.out) / ("landmark_counts" + "".join(f"_{x}" for x in (a.tag, a.variant) if x))
     out.mkdir(parents=True, exist_ok=True)
     rows_file = out / f"rows_{a.data}.jsonl"
     done = read_rows(rows_file, row_key)

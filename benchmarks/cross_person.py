@@ -1,0 +1,135 @@
+"""Two different people: the automatic path across datasets, scored at the shared landmarks.
+
+TOSCA's david and SCAPE's human are two people, meshed differently (52,565
+and 12,500 vertices), and their ``.pid`` files place the same 36 named
+points (``../shared/data/README.md``).  No dense truth exists between them,
+but the landmarks say whether a map is right, mirrored (left and right
+swapped: ``.sym.info``), or wrong (turned end for end, front to back):
+this is the closest the development data comes to the held-out
+cross-person pairs, where the automatic start fails most.
+
+Each pair is matched as ``icskm match SRC TGT`` does it (``default``, the
+automatic start, adaptive effort), and each of the 36 source landmarks'
+image is compared with the target's landmark of the same name (geodesic
+distance / sqrt(target area)); the mirror reading swaps the names first.
+A map is *right* when the median landmark error is below ``RIGHT`` (0.1),
+*mirrored* when only the mirrored reading is, else *wrong*; the map's
+confidence and the flag (below LOW) are stored beside it.  Rows go to
+``OUT/cross_person/rows.jsonl`` as they finish (a re-run skips rows done).
+
+Usage: python benchmarks/cross_person.py OUT_DIR [--pairs N] [--preset default] [--jobs 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import data_dir, machine, read_rows, run_rows, write_json  # noqa: E402
+
+#: a map is right when the median error at the 36 landmarks is below this (sqrt(area) units; the landmarks
+#: are placed by hand on two people, so even the truth is not 0)
+RIGHT = 0.1
+DAVID = ("david0", "david1", "david6", "david10", "david11", "david12", "david13")
+
+
+def shape_path(name: str) -> Path:
+    root = data_dir()
+    return root / ("scape" if name.startswith("mesh") else "tosca") / "meshes" / f"{name}.off"
+
+
+def landmarks_of(name: str) -> tuple:
+    """``(pid, mirror)``: the 36 landmark vertices and, per landmark, the index of its mirror image."""
+    import numpy as np
+
+    from icskm_core.io import read_pid
+
+    root = data_dir()
+    folder, scheme = (root / "scape" / "landmarks", "scape") if name.startswith("mesh") else (root / "tosca" / "landmarks", "david")
+    pid = read_pid(folder / f"{scheme}.pid")
+    mirror = np.arange(len(pid))
+    for line in (folder / f"{scheme}.sym.info").read_text().split("\n\n")[0].splitlines():
+        ij = line.split()
+        if len(ij) == 2:
+            i, j = int(ij[0]), int(ij[1])
+            mirror[i], mirror[j] = j, i
+    return pid, mirror
+
+
+def pairs_drawn(n: int, seed: int = 19) -> list[tuple[str, str]]:
+    """``n`` seeded pairs, half david -> a SCAPE pose and half the other way."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    out: list[tuple[str, str]] = []
+    while len(out) < n:
+        d, m = str(rng.choice(DAVID)), f"mesh{int(rng.integers(30)):03d}"
+        pair = (d, m) if len(out) % 2 == 0 else (m, d)
+        if pair not in out:
+            out.append(pair)
+    return out
+
+
+def run_one(task: dict) -> dict:
+    import time
+
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    from icskm_core import PRESETS, read_mesh
+    from icskm_core.geodesic import DistanceSolver
+    from icskm_core.pipeline import match
+
+    with threadpool_limits(1):
+        X, Y = read_mesh(shape_path(task["source"])), read_mesh(shape_path(task["target"]))
+        px, _ = landmarks_of(task["source"])
+        py, mirror = landmarks_of(task["target"])
+        t = time.perf_counter()
+        r = match(X, Y, PRESETS[task["preset"]], parallel=False, inverse=False)
+        seconds = time.perf_counter() - t
+        solver = DistanceSolver(Y.V, Y.F)
+        images = r.p2p_xy[px]
+        # (36, 36): from the image of source landmark i to target landmark j
+        D = np.stack([solver.from_vertex(int(j))[images] for j in py], 1) / np.sqrt(Y.area)
+    straight = np.diag(D)
+    mirrored = D[np.arange(len(px)), mirror]
+    med, med_m = float(np.median(straight)), float(np.median(mirrored))
+    verdict = "right" if med < RIGHT else "mirrored" if med_m < RIGHT else "wrong"
+    c = r.confidence
+    return {**task, "errors": straight.tolist(), "errors_mirrored": mirrored.tolist(), "median": med,
+            "median_mirrored": med_m, "verdict": verdict, "confidence": c.value if c else None,
+            "flagged": bool(c.low) if c else None, "kept_run": r.init_info.get("kept_run"), "seconds": seconds}
+
+
+def row_key(t: dict) -> str:
+    return json.dumps([t["source"], t["target"], t["preset"]])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("out")
+    ap.add_argument("--pairs", type=int, default=16)
+    ap.add_argument("--preset", default="default")
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    tasks = [{"source": s, "target": t, "preset": a.preset} for s, t in pairs_drawn(a.pairs)]
+    out = Path(a.out) / "cross_person"
+    out.mkdir(parents=True, exist_ok=True)
+    rows_file = out / "rows.jsonl"
+    done = read_rows(rows_file, row_key)
+    todo = [t for t in tasks if row_key(t) not in done]
+    print(f"{len(tasks)} pairs, {len(todo)} to do", file=sys.stderr)
+    run_rows(run_one, todo, a.jobs, rows_file, done, row_key,
+             lambda r: f"{r['source']}->{r['target']}: median {r['median']:.3f} (mirrored {r['median_mirrored']:.3f}) "
+                       f"{r['verdict']}, confidence {r['confidence']:.2f}{' FLAGGED' if r['flagged'] else ''} "
+                       f"({r['seconds']:.0f}s)")
+    rows = [r for r in done.values() if r["preset"] == a.preset]
+    write_json(out / f"summary_{a.preset}.json", {"machine": machine(), "preset": a.preset, "right_below": RIGHT,
+                                                   "rows": rows})
+
+
+if __name__ == "__main__":
+    main()

@@ -101,7 +101,9 @@ def run_one(task: dict) -> dict:
     c = r.confidence
     return {**task, "errors": straight.tolist(), "errors_mirrored": mirrored.tolist(), "median": med,
             "median_mirrored": med_m, "verdict": verdict, "confidence": c.value if c else None,
-            "flagged": bool(c.low) if c else None, "kept_run": r.init_info.get("kept_run"), "seconds": seconds}
+            "flagged": bool(c.low) if c else None, "confidence_parts": c.parts if c else None,
+            "init": {k: r.init_info.get(k) for k in ("alternative_kinds", "restarts", "kept_run")},
+            "timings": r.timings, "seconds": seconds}
 
 
 def row_key(t: dict) -> str:

@@ -309,7 +309,8 @@ def main() -> None:
         e = t["eigen_david0_k200"]
         L += ["## david0 -> david12 (52,565 vertices), k = 200, 45 iterations", "",
               "| | wall | peak memory | phases (s) |", "|---|---|---|---|"]
-        labels = {"cold": "no cache", "cached": "eigenpairs cached", "cached_accurate": "`--preset accurate`, eigenpairs cached"}
+        labels = {"cold": "no cache", "cached": "eigenpairs cached", "cached_accurate": "`--preset accurate`, eigenpairs cached",
+                  "cached_landmarks": "`--landmarks` (5), eigenpairs cached"}
         for lab, text in labels.items():
             if lab not in t:
                 continue

@@ -737,6 +737,62 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     return L + [""]
 
 
+def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
+    """Stop 19: landmark starts on the stress set's remeshed targets (``landmark_counts.py --variant remeshed``)
+    beside the same pairs and landmarks on the plain targets, and pyFM's ZoomOut on the remeshed targets."""
+    import numpy as np
+
+    def rows_of(tag):
+        out = []
+        for d in ("tosca", "scape"):
+            sm = load_json(bench / f"landmark_counts{tag}" / f"summary_{d}_default.json")
+            out += [] if sm is None else sm["rows"]
+        return out
+
+    remeshed = rows_of("_remeshed")
+    if not remeshed:
+        return []
+    key = lambda r: (r["source"], r["target"], r["count"])  # noqa: E731
+    plain = {key(r): r["summary"] for r in rows_of("") if r["method"] == "icskm"}
+    ours = sorted((r for r in remeshed if r["method"] == "icskm"), key=key)
+    pyfm = {key(r): r["summary"] for r in remeshed if r["method"] == "pyfm-zoomout"}
+    f = lambda s: f"{s['within_0.025']:.1f} / {s['within_0.05']:.1f}" if s else "not run"  # noqa: E731
+    L = ["## Landmark starts on remeshed targets", "",
+         "The same landmark starts as above (`default`, one run from the landmarks' start and the ZoomOut candidate, "
+         "the shipped keep rule; the same nested draw of 3, 5, 10, 20, 50 landmarks) with the target remeshed "
+         "isotropically (`benchmarks/landmark_counts.py --variant remeshed`: the stress set's target, no shared "
+         "triangulation, the truth and each landmark's partner through the nearest vertex). *plain*: the same pair "
+         "and landmarks on the original target (the rows of the section above); pyFM ZoomOut from the same "
+         f"landmarks on the remeshed target. % within 0.025 / 0.05 ({machine()}, two runs at a time).", "",
+         "| pair | landmarks | plain | remeshed | pyFM ZoomOut, remeshed | exact at the landmarks (both ways) | kept |",
+         "|---|---|---|---|---|---|---|"]
+    for r in ours:
+        both = min(r["exact_xy"], r["exact_yx"] if r["exact_yx"] is not None else 1.0)  # pyFM has no inverse map
+        L.append(f"| {r['source']} -> {r['target']} | {r['count']} | {f(plain.get(key(r)))} | {f(r['summary'])} | "
+                 f"{f(pyfm.get(key(r)))} | {100 * both:.0f} % | {r.get('kept', '-')} |")
+    by = {}
+    for r in ours:
+        by.setdefault((r["source"], r["target"]), []).append((r["count"], r["summary"]["within_0.05"]))
+    falls = []
+    for v in by.values():
+        w = [x for _, x in sorted(v)]
+        falls += [a - b for a, b in zip(w, w[1:])]
+    exact = sum(min(r["exact_xy"], r["exact_yx"] if r["exact_yx"] is not None else 1.0) == 1.0 for r in ours)
+    L += ["", f"Every landmark maps to its partner in both maps in {exact} of {len(ours)} cells. Largest fall of % "
+          f"within 0.05 from one count to the next on the remeshed targets: {max(falls, default=0.0):.1f} points."]
+    drop = [plain[key(r)]["within_0.05"] - r["summary"]["within_0.05"] for r in ours if key(r) in plain]
+    if drop:
+        L.append(f"Plain minus remeshed, % within 0.05: median {np.median(drop):.1f}, largest {max(drop):.1f} points "
+                 f"({sum(d > 3 for d in drop)} of {len(drop)} cells more than 3 points).")
+    ahead = [r for r in ours if key(r) in pyfm]
+    ge = lambda r, t: r["summary"][f"within_{t}"] >= pyfm[key(r)][f"within_{t}"]  # noqa: E731
+    if ahead:
+        L.append(f"Against pyFM ZoomOut on the remeshed targets: at or ahead at 0.05 in {sum(ge(r, '0.05') for r in ahead)} "
+                 f"of {len(ahead)} cells, at 0.025 in {sum(ge(r, '0.025') for r in ahead)}, at both in "
+                 f"{sum(ge(r, '0.05') and ge(r, '0.025') for r in ahead)}.")
+    return L + [""]
+
+
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
@@ -776,7 +832,8 @@ def block(bench: Path) -> str:
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", header()]
     L += (confidence_section(bench, docs) + effort_section(bench) + careful_section(bench) + rerun_section(bench)
-          + landmark_rerun_section(bench) + zoomout_section(bench, docs) + landmark_sections(bench, docs))
+          + landmark_rerun_section(bench) + zoomout_section(bench, docs) + stress_landmark_section(bench, docs)
+          + landmark_sections(bench, docs))
     return "\n".join(L + [END])
 
 
@@ -787,7 +844,9 @@ def write(bench: Path) -> None:
 SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + careful_section(bench)
                         + rerun_section(bench) + landmark_rerun_section(bench)),
             "loop": ("## The studio's loop", loop_section),
-            "zoomout": ("## Landmark starts: ZoomOut from the landmarks", zoomout_section)}
+            "zoomout": ("## Landmark starts: ZoomOut from the landmarks", zoomout_section),
+            "stress_landmarks": ("## Landmark starts on remeshed targets", stress_landmark_section,
+                                 "## Landmarks as constraints")}
 
 
 def write_sections(bench: Path, names: list[str]) -> None:
@@ -798,9 +857,12 @@ def write_sections(bench: Path, names: list[str]) -> None:
     path = ROOT / "BENCHMARKS.md"
     lines = path.read_text().split("\n")
     for name in names:
-        heading, make = SECTIONS[name]
-        head = next(i for i, ln in enumerate(lines) if ln.startswith(heading))
-        end = next(i for i in range(head + 1, len(lines)) if lines[i].startswith("## ") or lines[i] == END)
+        heading, make, *before = SECTIONS[name]
+        head = next((i for i, ln in enumerate(lines) if ln.startswith(heading)), None)
+        if head is None:  # a section new at this stop: it goes before the one it precedes in block()
+            head = end = next(i for i, ln in enumerate(lines) if ln.startswith(before[0]))
+        else:
+            end = next(i for i in range(head + 1, len(lines)) if lines[i].startswith("## ") or lines[i] == END)
         new = make(bench, ROOT / "docs")
         if not new:
             raise SystemExit(f"no {name} summary under {bench}")

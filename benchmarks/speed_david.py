@@ -2,8 +2,10 @@
 
 Prints and writes ``OUT/speed_david.json``:
 - the whole ``icskm match`` command, cold cache and with cached eigenpairs
-  (wall time and peak memory of the process tree), and with ``--preset
-  accurate`` (cached);
+  (wall time and peak memory of the process tree), with ``--preset
+  accurate`` (cached), and from 5 landmarks (cached; the first 5 of
+  ``landmark_counts.py``'s draw for the pair: the runs and the ZoomOut
+  candidate);
 - eigen-decomposition of david0: ours against a plain
   ``scipy.sparse.linalg.eigsh(L, 200, M, sigma=...)`` in the same run.
 
@@ -31,7 +33,13 @@ def main() -> None:
         env = dict(os.environ, ICSKM_CACHE_DIR=cache)
         cmd = [sys.executable, "-m", "icskm_core.cli", "match", str(d / "david0.off"), str(d / "david12.off"),
                "-o", str(out / "david0_david12.map"), "--report", str(out / "david0_david12.report.json"), "-q"]
-        for label, extra in (("cold", []), ("cached", []), ("cached_accurate", ["--preset", "accurate"])):
+        from landmark_counts import _landmarks
+
+        lm = _landmarks(52565, "david0_to_david12")[:5]
+        lm_file = Path(cache) / "landmarks.txt"
+        lm_file.write_text("".join(f"{v} {v}\n" for v in lm))
+        for label, extra in (("cold", []), ("cached", []), ("cached_accurate", ["--preset", "accurate"]),
+                             ("cached_landmarks", ["--landmarks", str(lm_file)])):
             r = timed_command(cmd + extra, env)
             if r["returncode"] != 0:
                 raise SystemExit("\n".join(r["stderr_tail"]))

@@ -20,12 +20,14 @@ between them that is right keeps two things a wrong one breaks:
 The confidence is their product, in [0, 1]: either part alone can condemn
 a map.  A third part, **agreement**, joins them when a match made several
 confident runs (the automatic init's runner-up starts are always run when
-``max_runs`` allows): the share of sample vertices whose images under the
-kept map and under every other confident run's map lie within
-:data:`AGREE` x sqrt(area).  A body turned front to back keeps its
-distances and its orientation (on SCAPE's humans it kept them better than
-the truth did), so the two parts above cannot see it; two maps that both
-fit, and disagree, can.  A map is flagged *low* below :data:`LOW`, chosen with the
+``max_runs`` allows) and one of them is at least as confident as the map
+kept: the share of sample vertices whose images under the kept map and
+under each such run's map lie within :data:`AGREE` x sqrt(area).  A body
+turned front to back keeps its distances and its orientation (on SCAPE's
+humans it kept them better than the truth did), so the two parts above
+cannot see it; two maps that both fit as well, and disagree, can.  A
+rival less confident than the map kept does not count: it lowered right
+maps only (BENCHMARKS.md, *Adaptive effort*).  A map is flagged *low* below :data:`LOW`, chosen with the
 calibration in BENCHMARKS.md (``benchmarks/confidence_calibration.py``:
 how well the number separates maps within 0.05 at >= 80 % from the others,
 on the development pairs and on the stress set, leave one class out).

@@ -508,10 +508,13 @@ class _Matcher:
             _, run, run_last, maps, conf = best
             refined = run_last is None  # the map given, refined (runs): the last run's state stays the last state
             last = last if refined else run_last
-            others = [] if refined else [m for r, m, _ in self.confident_runs if r != run]
+            # another run of the init's starts at least as confident as the one kept: if their maps differ, the
+            # shape is ambiguous here (a body turned front to back keeps its distances and its orientation) and
+            # the map kept, chosen against confidence, may be the wrong one.  A less confident rival does not
+            # count: on the 113 development and stress pairs it lowered 9 right maps below LOW and no wrong one
+            # (every class chose this rule on the others, BENCHMARKS.md *Adaptive effort*)
+            others = [] if refined else [m for r, m, c in self.confident_runs if r != run and c.value >= conf.value]
             if others and not conf.low:
-                # two confident runs, two maps: if they differ, the shape is ambiguous here (a body turned front
-                # to back keeps its distances and its orientation) and the map kept may be the wrong one
                 agreement = min(map_agreement(self.mesh_y, maps.xy, m.xy, self.isometry().samples) for m in others)
                 conf = with_agreement(conf, agreement)
             if refined:

@@ -151,6 +151,40 @@ def test_two_confident_runs_that_disagree_are_low(demo, monkeypatch):
     assert names.count("candidate") == 2 and conf.low and conf.parts["agreement"] < 0.5, conf
 
 
+@pytest.mark.parametrize("first, second", [(0.95, 0.85), (0.85, 0.95)])
+def test_a_disagreeing_run_lowers_the_confidence_only_when_it_is_at_least_as_confident(demo, monkeypatch, first,
+                                                                                         second):
+    """Two confident runs that end in different maps (the chosen start and its mirror image): the map kept is
+    marked ambiguous only when the other run is at least as confident.  A less confident rival (mesh027 ->
+    david6, a right map at 0.91 beside a turned one at 0.75) left the right map at 0.05."""
+    from dataclasses import replace
+
+    import icskm_core.pipeline as P
+    from icskm_core import PRESETS
+    from icskm_core.confidence import Confidence
+    from icskm_core.init import Start
+
+    X, Y = demo[:2]
+    ident = np.arange(X.n_vertices)
+    mirror = cKDTree(Y.V).query(Y.V * [-1, 1, 1])[1]
+    start = Start(p2p=ident.copy(), alternatives=(Start(p2p=mirror[ident]),))
+    monkeypatch.setattr(P._init, "automatic_start", lambda *a, **k: (start, {"alternatives": 1}))
+    values = iter([first, second])  # the runs are scored in order: the start's, then the runner-up's
+    monkeypatch.setattr(P, "map_confidence", lambda *a, **k: (lambda v: Confidence(v, {"isometry": v, "orientation": 1.0}))(
+        next(values)))
+    # both runs above UNSURE: the runner-up is run (it always is), no fresh start after it
+    o = replace(PRESETS["default"], k=30, iters=2, samples=300, k_start=10)
+    events = list(P.match_iter(X, Y, o, cache=False, parallel=False))
+    scored = {e.run: e.confidence.value for e in events if isinstance(e, P.RunScored)}
+    kept = next(e for e in events if isinstance(e, P.RunSelected)).run
+    conf = events[-1].confidence
+    assert sorted(scored) == [0, 1] and scored[kept] == pytest.approx(conf.parts["isometry"])
+    if scored[1 - kept] >= scored[kept]:
+        assert conf.low and conf.parts["agreement"] < 0.5, conf
+    else:
+        assert "agreement" not in conf.parts and conf.value == pytest.approx(scored[kept]), conf
+
+
 def test_keep_run_weighs_rival_runs_by_their_descriptors():
     """Runs that agree: the ranking keeps the lower residual.  A confident run whose map disagrees with the
     ranking's first (a body and its turned copy) is weighed against it by the descriptor distance; an

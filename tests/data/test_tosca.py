@@ -74,7 +74,7 @@ def test_careful_probe_of_a_mirror_finds_a_body_the_short_probes_twist(data):
     (about 1 % within 0.05); the mirror-image finalists carry the true map's signs, but the short probes
     twist its torso (orientation -0.6).  Probed carefully, the best of them keeps orientation and the
     descriptors better than the chosen start probed alike: it is the first runner-up start, and the runs
-    keep it (measured 68.0 / 94.8 within 0.025 / 0.05, flagged by the runs' disagreement)."""
+    keep it (measured 68.0 / 94.8 within 0.025 / 0.05; the turned run is less confident, 0.87 against 0.89)."""
     from icskm_core import compute_spectrum
     from icskm_core.init import automatic_start
 

@@ -151,10 +151,17 @@ def replay(row: dict, unsure: float, rank: str = "engine") -> tuple[dict, int]:
     return best, len(made)
 
 
-def final_confidence(row: dict, kept: dict, n: int, agree: str = "init") -> float:
+#: the agreement rule replayed: another confident run counts when its confidence is at least the kept run's minus
+#: the margin (0: the engine's rule, a rival at least as confident; inf: every confident run, the rule before stop 19;
+#: -inf: none, no agreement part)
+AGREE_MARGINS = (float("-inf"), 0.0, 0.05, 0.1, 0.2, float("inf"))
+
+
+def final_confidence(row: dict, kept: dict, n: int, agree: str = "init", margin: float = 0.0) -> float:
     """The kept run's confidence as the engine reports it: times its agreement with every other confident run
-    among the ``n`` made (``agree="init"``: the init's start and its runner-ups only, as the engine does;
-    ``"all"``: every confident run, fresh inits too)."""
+    among the ``n`` made that is at least as confident (``margin`` 0; see :data:`AGREE_MARGINS`)
+    (``agree="init"``: the init's start and its runner-ups only, as the engine does; ``"all"``: every confident
+    run, fresh inits too)."""
     from icskm_core.confidence import LOW
 
     runs = row["runs_scored"][:n]
@@ -163,7 +170,7 @@ def final_confidence(row: dict, kept: dict, n: int, agree: str = "init") -> floa
         return value
     k = kept["run"]
     others = [q for q in runs if q["run"] != k and q["confidence"]["value"] >= LOW
-              and (agree == "all" or q["run"] == 0 or q["runner_up"])]
+              and (agree == "all" or q["run"] == 0 or q["runner_up"]) and q["confidence"]["value"] >= value - margin]
     if not others:
         return value
     a = min(_agreement(runs, kept, q) for q in others)
@@ -217,6 +224,34 @@ def flag_study(rows: list[dict], unsure: float) -> dict:
     wks_wrong = [q["wks"] for r in rows for q in r["runs_scored"] if q["within_0.05"] < RIGHT]
     return {"unsure": unsure, "variants": study, "loco_rank": loco, "parted": parted,
             "wks_runs": {"right_median": float(np.median(wks_right)), "wrong_median": float(np.median(wks_wrong)) if wks_wrong else None}}
+
+
+def agreement_study(rows: list[dict], unsure: float) -> dict:
+    """What the agreement part does to the flags, at ``unsure`` with the engine's choice of run: per margin of
+    :data:`AGREE_MARGINS`, the wrong maps not flagged (*silent*) and the right maps flagged; and leave one class
+    out, the margin that minimises 2 x silent + right flagged on the *other* classes (ties to the larger margin:
+    the rule before is the largest), scored on the class."""
+    from icskm_core.confidence import LOW
+
+    def score(rs, margin):
+        out = {"silent": 0, "right_flagged": 0, "right": 0, "wrong": 0}
+        for r in rs:
+            kept, n = replay(r, unsure)
+            low = final_confidence(r, kept, n, margin=margin) < LOW
+            wrong = kept["within_0.05"] < RIGHT
+            out["wrong"] += wrong
+            out["right"] += not wrong
+            out["silent"] += wrong and not low
+            out["right_flagged"] += (not wrong) and low
+        return out
+
+    cost = lambda s: 2 * s["silent"] + s["right_flagged"]  # noqa: E731
+    loco = {}
+    for cls in sorted({r["class"] for r in rows}):
+        others = [r for r in rows if r["class"] != cls]
+        m = min(AGREE_MARGINS, key=lambda m: (cost(score(others, m)), -m))
+        loco[cls] = {"margin": m, **score([r for r in rows if r["class"] == cls], m)}
+    return {"per_margin": {str(m): score(rows, m) for m in AGREE_MARGINS}, "loco": loco}
 
 
 def analyse(rows: list[dict], slack: float, rank: str = "engine") -> dict:
@@ -317,8 +352,9 @@ def main() -> None:
 
     result = {rank: analyse(rows, a.slack, rank) for rank in ("engine", "residual", "confidence")}
     study = flag_study(rows, shipped) if all("wks" in q for r in rows for q in r["runs_scored"]) else None
+    agreement = agreement_study(rows, shipped) if study else None
     write_json(folder / f"summary_{label}.json", {"machine": machine(), "label": label, "slack": a.slack, **result,
-                                                  "flags": study, "rows": rows})
+                                                  "flags": study, "agreement": agreement, "rows": rows})
     if study:
         print(json.dumps({k: v["all"] for k, v in study["variants"].items()}, indent=1))
     print(json.dumps({rank: {k: v for k, v in r.items() if k != "per_set"} for rank, r in result.items()}, indent=1))

@@ -151,7 +151,8 @@ def effort_section(bench: Path) -> list[str]:
              "wks": "descriptor distance alone"}
     L += ["", f"Which run to keep, and what the user is told, at u = {f['unsure']}. *Silent*: wrong and not flagged; "
           f"the final confidence is the kept run's times its agreement with the other confident runs of the init's "
-          f"starts, as the engine computes it, flagged below LOW = {LOW}. Per set: % within 0.05, wrong, silent, right "
+          f"starts that are at least as confident (stop 19; before, every confident one), as the engine computes it, "
+          f"flagged below LOW = {LOW}. Per set: % within 0.05, wrong, silent, right "
           "maps flagged:", "",
           "| rule | " + " | ".join(sets) + " | all |", "|---|" + "---|" * (len(sets) + 1)]
     for rank, label in names.items():
@@ -165,6 +166,27 @@ def effort_section(bench: Path) -> list[str]:
           + ". Leave one class out, the rule each class would get from the others' mean % within 0.05 (ties go to the "
           "residual, the rule before): " + ", ".join(f"{c} {v['rank']}" for c, v in sorted(f["loco_rank"].items())) + ".",
           ""]
+    return L + _agreement_lines(e.get("agreement"))
+
+
+def _agreement_lines(a: dict | None) -> list[str]:
+    """Stop 19: which disagreeing runs lower the confidence (``effort_policy.agreement_study``)."""
+    if not a:
+        return []
+    name = {"-inf": "none (no agreement part)", "0.0": "at least as confident (shipped)",
+            "inf": "every confident run (the rule before)"}
+    L = ["The agreement part replayed on the same runs: a disagreeing confident run of the init's starts lowers the "
+         "confidence when its own confidence is at least the kept run's minus a margin. Silent (wrong, not flagged) "
+         "and right maps flagged, over every pair:", "",
+         "| rival counted when | silent | right maps flagged | wrong | right |", "|---|---|---|---|---|"]
+    for m, v in a["per_margin"].items():
+        L.append(f"| {name.get(m, f'within {float(m):g} of the kept run') } | {v['silent']} | {v['right_flagged']} | "
+                 f"{v['wrong']} | {v['right']} |")
+    loco = a["loco"]
+    total = {k: sum(v[k] for v in loco.values()) for k in ("silent", "right_flagged")}
+    L += ["", "Leave one class out (the margin that minimises 2 x silent + right flagged on the *other* classes, ties to "
+          "the larger margin): " + ", ".join(f"{c} {v['margin']:g}" for c, v in loco.items())
+          + f"; scored on each class: {total['silent']} silent, {total['right_flagged']} right maps flagged.", ""]
     return L
 
 
@@ -752,9 +774,20 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
     remeshed = rows_of("_remeshed")
     if not remeshed:
         return []
+    from landmark_counts import zoomout_kept
+
+    from icskm_core.pipeline import ZOOMOUT_MARGIN, ZOOMOUT_SLACK
+
+    def shipped(r):
+        """The map the shipped keep rule gives (rows made before the rule changed store both candidates)."""
+        c = r.get("candidates")
+        if not c or "descriptor_distance" not in c["run"]:
+            return r["summary"]
+        return c["zoomout" if zoomout_kept(c, ZOOMOUT_MARGIN, ZOOMOUT_SLACK) else "run"]["summary"]
+
     key = lambda r: (r["source"], r["target"], r["count"])  # noqa: E731
-    plain = {key(r): r["summary"] for r in rows_of("") if r["method"] == "icskm"}
-    ours = sorted((r for r in remeshed if r["method"] == "icskm"), key=key)
+    plain = {key(r): shipped(r) for r in rows_of("") if r["method"] == "icskm"}
+    ours = sorted((dict(r, summary=shipped(r)) for r in remeshed if r["method"] == "icskm"), key=key)
     pyfm = {key(r): r["summary"] for r in remeshed if r["method"] == "pyfm-zoomout"}
     f = lambda s: f"{s['within_0.025']:.1f} / {s['within_0.05']:.1f}" if s else "not run"  # noqa: E731
     L = ["## Landmark starts on remeshed targets", "",
@@ -762,7 +795,7 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
          "the shipped keep rule; the same nested draw of 3, 5, 10, 20, 50 landmarks) with the target remeshed "
          "isotropically (`benchmarks/landmark_counts.py --variant remeshed`: the stress set's target, no shared "
          "triangulation, the truth and each landmark's partner through the nearest vertex). *plain*: the same pair "
-         "and landmarks on the original target (the rows of the section above); pyFM ZoomOut from the same "
+         "and landmarks on the original target (the section above, the shipped rule replayed); pyFM ZoomOut from the same "
          f"landmarks on the remeshed target. % within 0.025 / 0.05 ({machine()}, two runs at a time).", "",
          "| pair | landmarks | plain | remeshed | pyFM ZoomOut, remeshed | exact at the landmarks (both ways) | kept |",
          "|---|---|---|---|---|---|---|"]

@@ -56,6 +56,24 @@ def test_the_confidence_resolution_is_the_smallest_difference_that_ranks_maps():
     assert effort_policy.confidence_ties(rivals)["pairs"] == 0
 
 
+def test_the_agreement_replay_counts_only_rivals_at_least_as_confident():
+    """The engine's agreement rule, replayed: a disagreeing runner-up less confident than the kept run leaves a
+    right map unflagged; counted anyway (the rule before), it flags it; one more confident flags the map."""
+    def row(cls, c_kept, c_rival, right):
+        q = lambda run, c, up, agree: {"run": run, "runner_up": up, "residual": 1.0 + run, "orientation": 0.9,  # noqa: E731
+                                       "confidence": {"value": c}, "within_0.05": 95.0 if right else 10.0,
+                                       "within_0.025": 50.0, "seconds": 1.0, "wks": 0.3 + 0.1 * run,
+                                       "agree_with": agree}
+        return {"class": cls, "set": "x", "runs_scored": [q(0, c_kept, False, []), q(1, c_rival, True, [0.05])]}
+
+    rows = [row("cat", 0.9, 0.85, True), row("dog", 0.9, 0.85, True), row("horse", 0.85, 0.95, False)]
+    a = effort_policy.agreement_study(rows, 0.8)
+    assert a["per_margin"]["0.0"] == {"silent": 0, "right_flagged": 0, "right": 2, "wrong": 1}, a["per_margin"]
+    assert a["per_margin"]["inf"]["right_flagged"] == 2
+    assert a["per_margin"]["-inf"]["silent"] == 1  # no agreement part: the wrong map is silent
+    assert {c: v["margin"] for c, v in a["loco"].items()} == {"cat": 0.0, "dog": 0.0, "horse": 0.0}
+
+
 def _lc_row(source, conf_run, desc_run, run, conf_zo, desc_zo, zo):
     cand = lambda c, d, w: {"confidence": c, "descriptor_distance": d,  # noqa: E731
                             "summary": {"within_0.05": w, "within_0.025": w - 10}}

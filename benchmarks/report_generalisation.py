@@ -759,6 +759,38 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     return L + [""]
 
 
+def cross_person_section(bench: Path, docs: Path | None = None) -> list[str]:
+    """Stop 19: the automatic path between two people (``cross_person.py``), scored at the 36 shared landmarks."""
+    import numpy as np
+
+    from icskm_core.confidence import LOW
+
+    sm = load_json(bench / "cross_person" / "summary_default.json")
+    if sm is None:
+        return []
+    rows = sm["rows"]
+    right = sm["right_below"]
+    L = ["## Two people: the automatic path from TOSCA's david to SCAPE's human and back", "",
+         "`benchmarks/cross_person.py`: what `icskm match SRC TGT` gives (`default`, automatic start, adaptive effort) "
+         f"between two people meshed differently ({len(rows)} seeded pairs, half david -> a SCAPE pose, half the other "
+         "way). There is no dense truth, but both datasets place the same 36 named points: each source landmark's image "
+         "is compared with the target landmark of the same name (geodesic distance / sqrt(target area)), and with its "
+         f"mirror partner's (*mirrored*). A map is *right* when its median landmark error is below {right}, *mirrored* "
+         "when only the mirrored reading is, else *wrong*; *flagged*: confidence below LOW = "
+         f"{LOW} ({machine()}, two pairs at a time).", "",
+         "| pair | verdict | median error | mirrored | confidence (parts) | flagged |", "|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (r["source"], r["target"])):
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in (r.get("confidence_parts") or {}).items())
+        L.append(f"| {r['source']} -> {r['target']} | {r['verdict']} | {r['median']:.3f} | {r['median_mirrored']:.3f} | "
+                 f"{r['confidence']:.2f} ({parts}) | {'yes' if r['flagged'] else 'no'} |")
+    ok = [r for r in rows if r["verdict"] == "right"]
+    bad = [r for r in rows if r["verdict"] != "right"]
+    L += ["", f"{len(ok)} of {len(rows)} right ({sum(r['flagged'] for r in ok)} of them flagged), {len(bad)} not right "
+          f"({sum(not r['flagged'] for r in bad)} of them silent). Median seconds per pair "
+          f"{np.median([r['seconds'] for r in rows]):.0f} (two at a time)."]
+    return L + [""]
+
+
 def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
     """Stop 19: landmark starts on the stress set's remeshed targets (``landmark_counts.py --variant remeshed``)
     beside the same pairs and landmarks on the plain targets, and pyFM's ZoomOut on the remeshed targets."""
@@ -829,8 +861,11 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 18, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Measured at stop 18, with a landmark start read twice (ZoomOut from the landmarks beside the "
+            f"re-measured at stops 12 to 19, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Measured at stop 19, with a disagreeing run counted in the confidence only when it is at least "
+            "as confident as the map kept: *Two people* and *Landmark starts on remeshed targets*; the flag table of "
+            "*Adaptive effort* and its agreement replay re-score the same stored runs with that rule (it changes no run "
+            "and no map, only the final confidence). Measured at stop 18, with a landmark start read twice (ZoomOut from the landmarks beside the "
             "runs, `Options.landmark_zoomout`): *Landmark starts: ZoomOut from the landmarks beside the runs*; the "
             "sections *Landmarks as constraints* and *ICSKM against pyFM ZoomOut* below it are the landmark start before "
             "that candidate (its *runs* column), and warm starts (the studio's loop) and automatic starts are unchanged. "
@@ -865,7 +900,8 @@ def block(bench: Path) -> str:
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", header()]
     L += (confidence_section(bench, docs) + effort_section(bench) + careful_section(bench) + rerun_section(bench)
-          + landmark_rerun_section(bench) + zoomout_section(bench, docs) + stress_landmark_section(bench, docs)
+          + landmark_rerun_section(bench) + cross_person_section(bench, docs) + zoomout_section(bench, docs)
+          + stress_landmark_section(bench, docs)
           + landmark_sections(bench, docs))
     return "\n".join(L + [END])
 
@@ -879,7 +915,8 @@ SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(
             "loop": ("## The studio's loop", loop_section),
             "zoomout": ("## Landmark starts: ZoomOut from the landmarks", zoomout_section),
             "stress_landmarks": ("## Landmark starts on remeshed targets", stress_landmark_section,
-                                 "## Landmarks as constraints")}
+                                 "## Landmarks as constraints"),
+            "cross_person": ("## Two people", cross_person_section, "## Landmark starts: ZoomOut from the landmarks")}
 
 
 def write_sections(bench: Path, names: list[str]) -> None:

@@ -53,6 +53,10 @@ $PY benchmarks/landmark_counts.py "$OUT" --data scape --pairs benchmarks/pairs_s
 grep -hv '^#' benchmarks/pairs_scape_extra.txt "$DATA/scape/pairs.txt" > "$OUT/pairs_scape_all.txt"
 $PY benchmarks/landmark_counts.py "$OUT" --tag wide --data scape --pairs "$OUT/pairs_scape_all.txt" --counts 5 --weights 1 --widths 0.05
 $PY benchmarks/landmark_counts.py "$OUT" --tag wide --counts 5 --weights 1 --widths 0.05
+# stop 19: landmark starts on remeshed targets (SCAPE's subset at every count, TOSCA's at 5, 20, 50), two people
+$PY benchmarks/landmark_counts.py "$OUT" --data scape --pairs benchmarks/pairs_scape_subset.txt --weights 1 --widths 0.05 --pyfm --variant remeshed
+$PY benchmarks/landmark_counts.py "$OUT" --pairs benchmarks/pairs_tosca_subset.txt --counts 5,20,50 --weights 1 --widths 0.05 --variant remeshed
+$PY benchmarks/cross_person.py "$OUT"
 $PY benchmarks/landmark_check.py "$OUT"
 $PY benchmarks/landmark_loop.py "$OUT"
 $PY benchmarks/quality_map.py "$OUT"

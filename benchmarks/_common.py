@@ -109,6 +109,17 @@ def run_rows(fn, todo: list, jobs: int, rows_file, done: dict, key, line) -> Non
             print(f"[{i}/{len(todo)}] {line(r)}", file=sys.stderr)
 
 
+def run_resumable(fn, tasks: list, jobs: int, rows_file, key, line) -> dict:
+    """:func:`run_rows` on the tasks whose rows ``rows_file`` does not hold yet; returns every row, by ``key``."""
+    import sys
+
+    done = read_rows(rows_file, key)
+    todo = [t for t in tasks if key(t) not in done]
+    print(f"{len(tasks)} tasks, {len(todo)} to do", file=sys.stderr)
+    run_rows(fn, todo, jobs, rows_file, done, key, line)
+    return done
+
+
 def per_pair_lines(one_pair) -> None:
     """``script.py DATA SRC:TGT [SRC:TGT ...]``: ``one_pair(meshes folder, src, tgt)`` for each pair, one thread,
     a JSON line each on stdout (the exploration scripts' command line)."""

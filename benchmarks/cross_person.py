@@ -28,7 +28,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, read_rows, run_rows, write_json  # noqa: E402
+from _common import data_dir, machine, run_resumable, write_json  # noqa: E402
 
 #: a map is right when the median error at the 36 landmarks is below this (sqrt(area) units; the landmarks
 #: are placed by hand on two people, so even the truth is not 0)
@@ -121,13 +121,10 @@ def main() -> None:
     out = Path(a.out) / "cross_person"
     out.mkdir(parents=True, exist_ok=True)
     rows_file = out / "rows.jsonl"
-    done = read_rows(rows_file, row_key)
-    todo = [t for t in tasks if row_key(t) not in done]
-    print(f"{len(tasks)} pairs, {len(todo)} to do", file=sys.stderr)
-    run_rows(run_one, todo, a.jobs, rows_file, done, row_key,
-             lambda r: f"{r['source']}->{r['target']}: median {r['median']:.3f} (mirrored {r['median_mirrored']:.3f}) "
-                       f"{r['verdict']}, confidence {r['confidence']:.2f}{' FLAGGED' if r['flagged'] else ''} "
-                       f"({r['seconds']:.0f}s)")
+    done = run_resumable(run_one, tasks, a.jobs, rows_file, row_key,
+                         lambda r: f"{r['source']}->{r['target']}: median {r['median']:.3f} (mirrored {r['median_mirrored']:.3f}) "
+                                   f"{r['verdict']}, confidence {r['confidence']:.2f}"
+                                   f"{' FLAGGED' if r['flagged'] else ''} ({r['seconds']:.0f}s)")
     rows = [r for r in done.values() if r["preset"] == a.preset]
     write_json(out / f"summary_{a.preset}.json", {"machine": machine(), "preset": a.preset, "right_below": RIGHT,
                                                    "rows": rows})

@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, read_rows, run_rows, write_json  # noqa: E402
+from _common import data_dir, machine, run_resumable, write_json  # noqa: E402
 
 
 def _landmarks(n_vertices: int, key: str, most: int = 50):
@@ -251,13 +251,10 @@ def main() -> None:
     out = Path(a.out) / ("landmark_counts" + "".join(f"_{x}" for x in (a.tag, a.variant) if x))
     out.mkdir(parents=True, exist_ok=True)
     rows_file = out / f"rows_{a.data}.jsonl"
-    done = read_rows(rows_file, row_key)
-    todo = [t for t in tasks if row_key(t) not in done]
-    print(f"{len(tasks)} runs, {len(todo)} to do", file=sys.stderr)
-    run_rows(run_one, todo, a.jobs, rows_file, done, row_key,
-             lambda r: f"{r['source']}->{r['target']} {r['count']:>2} lm {r['method']} w={r['weight']} s={r['width']}: "
-                       f"{r['summary']['within_0.025']:.1f} / {r['summary']['within_0.05']:.1f}, exact {r['exact_xy']:.2f} "
-                       f"({r['seconds']:.0f}s)")
+    done = run_resumable(run_one, tasks, a.jobs, rows_file, row_key,
+                         lambda r: f"{r['source']}->{r['target']} {r['count']:>2} lm {r['method']} w={r['weight']} "
+                                   f"s={r['width']}: {r['summary']['within_0.025']:.1f} / {r['summary']['within_0.05']:.1f}, "
+                                   f"exact {r['exact_xy']:.2f} ({r['seconds']:.0f}s)")
     rows = [r for r in done.values() if r["preset"] in (a.preset, "-")]  # every stored run of this preset (and pyFM)
     write_json(out / f"summary_{a.data}_{a.preset}.json", {"machine": machine(), "preset": a.preset,
                                                            "loco": loco(rows), "zoomout": zoomout_rules(rows),

@@ -634,6 +634,15 @@ def _loop_set(loop: dict, other: dict | None, what: str, right: str = "the code 
     return L + [""]
 
 
+def _landmark_rows(bench: Path, tag: str) -> list[dict]:
+    """The rows of ``landmark_counts.py``'s ``default`` summaries under ``OUT/landmark_counts<tag>``, both datasets."""
+    out = []
+    for d in ("tosca", "scape"):
+        sm = load_json(bench / f"landmark_counts{tag}" / f"summary_{d}_default.json")
+        out += [] if sm is None else sm["rows"]
+    return out
+
+
 def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     """Stop 18: ZoomOut from the landmarks' start as a candidate beside the runs (``landmark_counts.py`` rows that
     scored both candidates against the truth: the subset at every count, and ``--tag wide``, every pair at 5
@@ -645,14 +654,7 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
 
     from icskm_core.pipeline import ZOOMOUT_MARGIN, ZOOMOUT_SLACK
 
-    def rows_of(tag):
-        out = []
-        for d in ("tosca", "scape"):
-            sm = load_json(bench / f"landmark_counts{tag}" / f"summary_{d}_default.json")
-            out += [] if sm is None else sm["rows"]
-        return out
-
-    subset, wide = rows_of(""), rows_of("_wide")
+    subset, wide = _landmark_rows(bench, ""), _landmark_rows(bench, "_wide")
     scored = lambda rs: [r for r in rs if r.get("candidates") and "descriptor_distance" in r["candidates"]["run"]]  # noqa: E731
     if not scored(subset):
         return []
@@ -796,14 +798,7 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
     beside the same pairs and landmarks on the plain targets, and pyFM's ZoomOut on the remeshed targets."""
     import numpy as np
 
-    def rows_of(tag):
-        out = []
-        for d in ("tosca", "scape"):
-            sm = load_json(bench / f"landmark_counts{tag}" / f"summary_{d}_default.json")
-            out += [] if sm is None else sm["rows"]
-        return out
-
-    remeshed = rows_of("_remeshed")
+    remeshed = _landmark_rows(bench, "_remeshed")
     if not remeshed:
         return []
     from landmark_counts import zoomout_kept
@@ -818,7 +813,7 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
         return c["zoomout" if zoomout_kept(c, ZOOMOUT_MARGIN, ZOOMOUT_SLACK) else "run"]["summary"]
 
     key = lambda r: (r["source"], r["target"], r["count"])  # noqa: E731
-    plain = {key(r): shipped(r) for r in rows_of("") if r["method"] == "icskm"}
+    plain = {key(r): shipped(r) for r in _landmark_rows(bench, "") if r["method"] == "icskm"}
     ours = sorted((dict(r, summary=shipped(r)) for r in remeshed if r["method"] == "icskm"), key=key)
     pyfm = {key(r): r["summary"] for r in remeshed if r["method"] == "pyfm-zoomout"}
     f = lambda s: f"{s['within_0.025']:.1f} / {s['within_0.05']:.1f}" if s else "not run"  # noqa: E731

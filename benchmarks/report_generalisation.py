@@ -779,7 +779,9 @@ def cross_person_section(bench: Path, docs: Path | None = None) -> list[str]:
          "is compared with the target landmark of the same name (geodesic distance / sqrt(target area)), and with its "
          f"mirror partner's (*mirrored*). A map is *right* when its median landmark error is below {right}, *mirrored* "
          "when only the mirrored reading is, else *wrong*; *flagged*: confidence below LOW = "
-         f"{LOW} ({machine()}, two pairs at a time).", "",
+         f"{LOW} ({machine()}, two pairs at a time). The *mirrored* maps here are not mirror images: hands and feet go "
+         "to their left-right partners and the face and chest to the back, a body turned front to back, which keeps "
+         "orientation on most of the surface.", "",
          "| pair | verdict | median error | mirrored | confidence (parts) | flagged |", "|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["source"], r["target"])):
         parts = ", ".join(f"{k} {v:.2f}" for k, v in (r.get("confidence_parts") or {}).items())
@@ -790,6 +792,12 @@ def cross_person_section(bench: Path, docs: Path | None = None) -> list[str]:
     L += ["", f"{len(ok)} of {len(rows)} right ({sum(r['flagged'] for r in ok)} of them flagged), {len(bad)} not right "
           f"({sum(not r['flagged'] for r in bad)} of them silent). Median seconds per pair "
           f"{np.median([r['seconds'] for r in rows]):.0f} (two at a time)."]
+    before = load_json(bench / "cross_person_before" / "summary_default.json")
+    if before is not None:  # the same pairs with the agreement rule before stop 19 (every confident rival counted)
+        flagged = [r for r in before["rows"] if r["verdict"] == "right" and r["flagged"]]
+        L.append(f"With the agreement rule before this stop (every confident run of the init's starts counted), the "
+                 f"same pairs gave the same landmark errors (the rule changes no map) and flagged {len(flagged)} right ones: " + ", ".join(
+                     f"{r['source']} -> {r['target']} at {r['confidence']:.2f}" for r in flagged) + ".")
     return L + [""]
 
 

@@ -17,7 +17,13 @@ A map is *right* when the median landmark error is below ``RIGHT`` (0.1),
 confidence and the flag (below LOW) are stored beside it.  Rows go to
 ``OUT/cross_person/rows.jsonl`` as they finish (a re-run skips rows done).
 
-Usage: python benchmarks/cross_person.py OUT_DIR [--pairs N] [--preset default] [--jobs 2]
+With ``--landmarks K`` each pair is matched from K of the 36 named points
+instead (a seeded draw per pair, the studio's use: ``icskm match --landmarks``),
+and scored at the other 36 - K only; ``--pyfm`` adds pyFM's ZoomOut from the
+same landmarks (``bench.pyfm_zoomout``).  Rows go to
+``OUT/cross_person_lm<K>/``.
+
+Usage: python benchmarks/cross_person.py OUT_DIR [--pairs N] [--preset default] [--jobs 2] [--landmarks K [--pyfm]]
 """
 
 from __future__ import annotations
@@ -73,6 +79,16 @@ def pairs_drawn(n: int, seed: int = 19) -> list[tuple[str, str]]:
     return out
 
 
+def given_landmarks(task: dict, n: int = 36):
+    """The indices (into the 36 named points) a landmark task is matched from: a seeded draw per pair."""
+    import hashlib
+
+    import numpy as np
+
+    seed = int.from_bytes(hashlib.sha256(f"{task['source']}_to_{task['target']}".encode()).digest()[:4], "little")
+    return np.sort(np.random.default_rng(seed).choice(n, size=task.get("landmarks", 0), replace=False))
+
+
 def run_one(task: dict) -> dict:
     import time
 
@@ -80,6 +96,7 @@ def run_one(task: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
     from icskm_core import PRESETS, read_mesh
+    from icskm_core.bench import pyfm_zoomout
     from icskm_core.geodesic import DistanceSolver
     from icskm_core.pipeline import match
 
@@ -87,27 +104,38 @@ def run_one(task: dict) -> dict:
         X, Y = read_mesh(shape_path(task["source"])), read_mesh(shape_path(task["target"]))
         px, _ = landmarks_of(task["source"])
         py, mirror = landmarks_of(task["target"])
+        given = given_landmarks(task, len(px))
+        pairs = np.stack([px[given], py[given]], 1) if len(given) else None
         t = time.perf_counter()
-        r = match(X, Y, PRESETS[task["preset"]], parallel=False, inverse=False)
+        r = None
+        if task.get("method", "icskm") == "pyfm-zoomout":
+            p2p = pyfm_zoomout(X, Y, pairs)
+        else:
+            r = match(X, Y, PRESETS[task["preset"]], landmarks=pairs, init="landmarks" if len(given) else "auto",
+                      parallel=False, inverse=False)
+            p2p = r.p2p_xy
         seconds = time.perf_counter() - t
         solver = DistanceSolver(Y.V, Y.F)
-        images = r.p2p_xy[px]
+        images = p2p[px]
         # (36, 36): from the image of source landmark i to target landmark j
         D = np.stack([solver.from_vertex(int(j))[images] for j in py], 1) / np.sqrt(Y.area)
-    straight = np.diag(D)
-    mirrored = D[np.arange(len(px)), mirror]
+    scored = np.setdiff1d(np.arange(len(px)), given)  # the landmarks given are not scored
+    straight = np.diag(D)[scored]
+    mirrored = D[scored, mirror[scored]]
     med, med_m = float(np.median(straight)), float(np.median(mirrored))
     verdict = "right" if med < RIGHT else "mirrored" if med_m < RIGHT else "wrong"
-    c = r.confidence
-    return {**task, "errors": straight.tolist(), "errors_mirrored": mirrored.tolist(), "median": med,
-            "median_mirrored": med_m, "verdict": verdict, "confidence": c.value if c else None,
-            "flagged": bool(c.low) if c else None, "confidence_parts": c.parts if c else None,
-            "init": {k: r.init_info.get(k) for k in ("alternative_kinds", "restarts", "kept_run")},
-            "timings": r.timings, "seconds": seconds}
+    c = r.confidence if r is not None else None
+    return {**task, "given": given.tolist(), "scored": scored.tolist(), "errors": straight.tolist(),
+            "errors_mirrored": mirrored.tolist(), "median": med, "median_mirrored": med_m, "verdict": verdict,
+            "within_0.05": float(100 * np.mean(straight < 0.05)), "within_0.1": float(100 * np.mean(straight < 0.1)),
+            "confidence": c.value if c else None, "flagged": bool(c.low) if c else None,
+            "confidence_parts": c.parts if c else None,
+            "init": {k: r.init_info.get(k) for k in ("alternative_kinds", "restarts", "kept_run")} if r else None,
+            "timings": r.timings if r else None, "seconds": seconds}
 
 
 def row_key(t: dict) -> str:
-    return json.dumps([t["source"], t["target"], t["preset"]])
+    return json.dumps([t["source"], t["target"], t["preset"], t.get("landmarks", 0), t.get("method", "icskm")])
 
 
 def main() -> None:
@@ -116,16 +144,21 @@ def main() -> None:
     ap.add_argument("--pairs", type=int, default=16)
     ap.add_argument("--preset", default="default")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--landmarks", type=int, default=0, help="match from K of the 36 named points, score the others")
+    ap.add_argument("--pyfm", action="store_true", help="with --landmarks: pyFM's ZoomOut from the same landmarks too")
     a = ap.parse_args()
-    tasks = [{"source": s, "target": t, "preset": a.preset} for s, t in pairs_drawn(a.pairs)]
-    out = Path(a.out) / "cross_person"
+    methods = ["icskm"] + (["pyfm-zoomout"] if a.pyfm and a.landmarks else [])
+    tasks = [{"source": s, "target": t, "preset": a.preset if m == "icskm" else "-", "landmarks": a.landmarks,
+              "method": m} for s, t in pairs_drawn(a.pairs) for m in methods]
+    out = Path(a.out) / ("cross_person" + (f"_lm{a.landmarks}" if a.landmarks else ""))
     out.mkdir(parents=True, exist_ok=True)
     rows_file = out / "rows.jsonl"
     done = run_resumable(run_one, tasks, a.jobs, rows_file, row_key,
-                         lambda r: f"{r['source']}->{r['target']}: median {r['median']:.3f} (mirrored {r['median_mirrored']:.3f}) "
-                                   f"{r['verdict']}, confidence {r['confidence']:.2f}"
-                                   f"{' FLAGGED' if r['flagged'] else ''} ({r['seconds']:.0f}s)")
-    rows = [r for r in done.values() if r["preset"] == a.preset]
+                         lambda r: f"{r['source']}->{r['target']} {r.get('method', 'icskm')}: median {r['median']:.3f} "
+                                   f"(mirrored {r['median_mirrored']:.3f}) {r['verdict']}, "
+                                   + (f"confidence {r['confidence']:.2f}{' FLAGGED' if r['flagged'] else ''}"
+                                      if r["confidence"] is not None else "no confidence") + f" ({r['seconds']:.0f}s)")
+    rows = [r for r in done.values() if r["preset"] in (a.preset, "-")]
     write_json(out / f"summary_{a.preset}.json", {"machine": machine(), "preset": a.preset, "right_below": RIGHT,
                                                    "rows": rows})
 

@@ -798,7 +798,42 @@ def cross_person_section(bench: Path, docs: Path | None = None) -> list[str]:
         L.append(f"With the agreement rule before this stop (every confident run of the init's starts counted), the "
                  f"same pairs gave the same landmark errors (the rule changes no map) and flagged {len(flagged)} right ones: " + ", ".join(
                      f"{r['source']} -> {r['target']} at {r['confidence']:.2f}" for r in flagged) + ".")
+    for lm in sorted(bench.glob("cross_person_lm*")):
+        L += [""] + _cross_person_landmarks(load_json(lm / "summary_default.json"))
     return L + [""]
+
+
+def _cross_person_landmarks(sm: dict | None) -> list[str]:
+    """Two people from K of their named points, ICSKM against pyFM's ZoomOut, scored at the other points."""
+    import numpy as np
+
+    if not sm or not sm["rows"]:
+        return []
+    K = sm["rows"][0]["landmarks"]
+    by = {}
+    for r in sm["rows"]:
+        by.setdefault((r["source"], r["target"]), {})[r["method"]] = r
+    f = lambda r: f"{r['median']:.3f}, {r['within_0.05']:.0f} / {r['within_0.1']:.0f}" if r else "not run"  # noqa: E731
+    L = [f"From {K} of the 36 named points (a seeded draw per pair; `cross_person.py --landmarks {K} --pyfm`), scored at "
+         f"the other {36 - K}: median landmark error, % within 0.05 / 0.1; ICSKM `default` (a landmark start) against "
+         "pyFM's ZoomOut from the same landmarks:", "",
+         "| pair | ICSKM | confidence | pyFM ZoomOut |", "|---|---|---|---|"]
+    for (s, t), m in sorted(by.items()):
+        ic = m.get("icskm")
+        L.append(f"| {s} -> {t} | {f(ic)} | {ic['confidence']:.2f} | {f(m.get('pyfm-zoomout'))} |" if ic else
+                 f"| {s} -> {t} | not run | | {f(m.get('pyfm-zoomout'))} |")
+    both = [m for m in by.values() if "icskm" in m and "pyfm-zoomout" in m]
+    if both:
+        ge = lambda m, t: m["icskm"][f"within_{t}"] >= m["pyfm-zoomout"][f"within_{t}"]  # noqa: E731
+        pooled = lambda meth, t: np.mean([e < t for m in both for e in m[meth]["errors"]]) * 100  # noqa: E731
+        L += ["", f"ICSKM at or ahead of pyFM, pair by pair: at 0.05 on {sum(ge(m, '0.05') for m in both)} of "
+              f"{len(both)} pairs, at 0.1 on {sum(ge(m, '0.1') for m in both)}, at both on "
+              f"{sum(ge(m, '0.05') and ge(m, '0.1') for m in both)}. Pooled over the scored points, % within 0.05 / 0.1: "
+              f"ICSKM {pooled('icskm', 0.05):.1f} / {pooled('icskm', 0.1):.1f}, pyFM {pooled('pyfm-zoomout', 0.05):.1f} / "
+              f"{pooled('pyfm-zoomout', 0.1):.1f}. Wrong (median above {sm['right_below']}): ICSKM "
+              f"{sum(m['icskm']['verdict'] != 'right' for m in both)}, pyFM "
+              f"{sum(m['pyfm-zoomout']['verdict'] != 'right' for m in both)}."]
+    return L
 
 
 def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
@@ -858,6 +893,20 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
         L.append(f"Against pyFM ZoomOut on the remeshed targets: at or ahead at 0.05 in {sum(ge(r, '0.05') for r in ahead)} "
                  f"of {len(ahead)} cells, at 0.025 in {sum(ge(r, '0.025') for r in ahead)}, at both in "
                  f"{sum(ge(r, '0.05') and ge(r, '0.025') for r in ahead)}.")
+    from landmark_counts import zoomout_rules
+
+    scored = lambda rs: [r for r in rs if r.get("candidates") and "descriptor_distance" in r["candidates"]["run"]]  # noqa: E731
+    rem = scored(r for r in remeshed if r["method"] == "icskm")
+    both = rem + scored(r for r in _landmark_rows(bench, "") + _landmark_rows(bench, "_wide") if r["method"] == "icskm")
+    shipped_rule = f"{ZOOMOUT_MARGIN}/{ZOOMOUT_SLACK}"
+    for name, rs in (("these remeshed cells", rem), ("these and the plain cells of the section above", both)):
+        z = zoomout_rules(rs)
+        best, top = max(z["pooled"].items(), key=lambda kv: kv[1])
+        f2 = lambda x: f"{x[0]:.2f} / {x[1]:.2f}"  # noqa: E731
+        L.append(f"The ZoomOut keep rule replayed on {name} ({len(rs)}): shipped {f2(z['pooled'][shipped_rule])} % within "
+                 f"0.05 / 0.025, never kept {f2(z['pooled']['inf/inf'])}, the best of the grid (margin, slack "
+                 f"{best.replace('/', ', ')}) {f2(top)}; leave one class out, chosen: " + ", ".join(
+                     f"{c} {v['rule'][0]:g}, {v['rule'][1]:g}" for c, v in z["loco"].items()) + ".")
     return L + [""]
 
 

@@ -80,13 +80,12 @@ def pairs_drawn(n: int, seed: int = 19) -> list[tuple[str, str]]:
 
 
 def given_landmarks(task: dict, n: int = 36):
-    """The indices (into the 36 named points) a landmark task is matched from: a seeded draw per pair."""
-    import hashlib
-
+    """The indices (into the 36 named points) a landmark task is matched from: ``landmark_counts.py``'s seeded
+    draw for the pair, sorted."""
     import numpy as np
+    from landmark_counts import _landmarks
 
-    seed = int.from_bytes(hashlib.sha256(f"{task['source']}_to_{task['target']}".encode()).digest()[:4], "little")
-    return np.sort(np.random.default_rng(seed).choice(n, size=task.get("landmarks", 0), replace=False))
+    return np.sort(_landmarks(n, f"{task['source']}_to_{task['target']}", most=task.get("landmarks", 0)))
 
 
 def run_one(task: dict) -> dict:

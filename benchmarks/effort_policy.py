@@ -163,6 +163,7 @@ def final_confidence(row: dict, kept: dict, n: int, agree: str = "init", margin:
     (``agree="init"``: the init's start and its runner-ups only, as the engine does; ``"all"``: every confident
     run, fresh inits too)."""
     from icskm_core.confidence import LOW
+    from icskm_core.pipeline import is_rival
 
     runs = row["runs_scored"][:n]
     value = kept["confidence"]["value"]
@@ -170,7 +171,7 @@ def final_confidence(row: dict, kept: dict, n: int, agree: str = "init", margin:
         return value
     k = kept["run"]
     others = [q for q in runs if q["run"] != k and q["confidence"]["value"] >= LOW
-              and (agree == "all" or q["run"] == 0 or q["runner_up"]) and q["confidence"]["value"] >= value - margin]
+              and (agree == "all" or q["run"] == 0 or q["runner_up"]) and is_rival(q["confidence"]["value"], value, margin)]
     if not others:
         return value
     a = min(_agreement(runs, kept, q) for q in others)

@@ -42,24 +42,16 @@ def _kept(res) -> str | None:
 
 def run_pair(task: dict) -> dict:
     import numpy as np
+    from stress_set import read_pair
     from threadpoolctl import threadpool_limits
 
-    from icskm_core import PRESETS, read_mesh
+    from icskm_core import PRESETS
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
     from icskm_core.geodesic import DistanceSolver
     from icskm_core.pipeline import match
 
     with threadpool_limits(1):
-        if task.get("folder"):  # a stress variant: the target rewritten, the truth through the nearest vertex
-            from icskm_core.io import read_map
-
-            folder = Path(task["folder"])
-            X, Y = read_mesh(folder / "source.off"), read_mesh(folder / "target.off")
-            truth = np.asarray(read_map(folder / "truth.txt"), np.int64)
-        else:  # one class: the truth is the identity
-            root = Path(task["root"]) / "meshes"
-            X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
-            truth = np.arange(X.n_vertices)
+        X, Y, truth = read_pair(task)  # a stress variant's truth goes through the nearest vertex
         pts = ProtocolSamples.for_mesh(X).points
         solver = DistanceSolver(Y.V, Y.F)
         o = PRESETS[task["preset"]]

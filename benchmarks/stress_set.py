@@ -77,6 +77,22 @@ def make_variant(V: np.ndarray, F: np.ndarray, variant: str, rng) -> tuple[np.nd
     return V2, F2, truth
 
 
+def read_pair(task: dict):
+    """``(X, Y, truth)`` of a benchmark task: from its stress ``folder`` (``source.off``, ``target.off``, ``truth.txt``,
+    :func:`variant_folder`) if it has one, else the class's meshes under ``root/meshes`` (same vertex order: the
+    truth is the identity)."""
+    from icskm_core import read_mesh
+    from icskm_core.io import read_map
+
+    if task.get("folder"):
+        folder = Path(task["folder"])
+        X, Y = read_mesh(folder / "source.off"), read_mesh(folder / "target.off")
+        return X, Y, np.asarray(read_map(folder / "truth.txt"), np.int64)
+    root = Path(task["root"]) / "meshes"
+    X, Y = read_mesh(root / f"{task['source']}.off"), read_mesh(root / f"{task['target']}.off")
+    return X, Y, np.arange(X.n_vertices)
+
+
 def variant_folder(out: Path, root: Path, source: str, target: str, variant: str) -> Path:
     """``out/<source>_to_<target>_<variant>/`` (``source.off``, ``target.off``, ``truth.txt``), made from the
     meshes in ``root`` unless it is there already; the noise and the motion are seeded by the names."""

@@ -513,7 +513,8 @@ class _Matcher:
             # the map kept, chosen against confidence, may be the wrong one.  A less confident rival does not
             # count: on the 113 development and stress pairs it lowered 9 right maps below LOW and no wrong one
             # (every class chose this rule on the others, BENCHMARKS.md *Adaptive effort*)
-            others = [] if refined else [m for r, m, c in self.confident_runs if r != run and c.value >= conf.value]
+            others = [] if refined else [m for r, m, c in self.confident_runs
+                                         if r != run and is_rival(c.value, conf.value)]
             if others and not conf.low:
                 agreement = min(map_agreement(self.mesh_y, maps.xy, m.xy, self.isometry().samples) for m in others)
                 conf = with_agreement(conf, agreement)
@@ -614,6 +615,13 @@ def zoomout_wins(conf_zoomout: float, conf_run: float, desc_zoomout: float, desc
     confidence higher by ``margin`` or more, descriptor distance at most ``1 + slack`` times the run's.  The
     benchmark replays it for other margins and slacks (``benchmarks/landmark_counts.py``)."""
     return conf_zoomout >= conf_run + margin and desc_zoomout <= (1 + slack) * desc_run
+
+
+def is_rival(conf_other: float, conf_kept: float, margin: float = 0.0) -> bool:
+    """Does another confident run's map, if it differs, lower the confidence of the map kept
+    (:meth:`_Matcher.kept`)?  When it is at least as confident (``margin`` 0); the benchmark replays other margins
+    (``benchmarks/effort_policy.py``, ``agreement_study``)."""
+    return conf_other >= conf_kept - margin
 
 
 def keep_run(keys: list, descriptors: list, agreement) -> int:

@@ -97,7 +97,8 @@ def run_one(task: dict) -> dict:
     from icskm_core import PRESETS, read_mesh
     from icskm_core.bench import pyfm_zoomout
     from icskm_core.geodesic import DistanceSolver
-    from icskm_core.pipeline import match
+    from icskm_core.pipeline import ZOOMOUT_KIND, match
+    from landmark_counts import _Candidates
 
     with threadpool_limits(1):
         X, Y = read_mesh(shape_path(task["source"])), read_mesh(shape_path(task["target"]))
@@ -107,18 +108,33 @@ def run_one(task: dict) -> dict:
         pairs = np.stack([px[given], py[given]], 1) if len(given) else None
         t = time.perf_counter()
         r = None
+        seen = _Candidates()
         if task.get("method", "icskm") == "pyfm-zoomout":
             p2p = pyfm_zoomout(X, Y, pairs)
         else:
             r = match(X, Y, PRESETS[task["preset"]], landmarks=pairs, init="landmarks" if len(given) else "auto",
-                      parallel=False, inverse=False)
+                      parallel=False, inverse=False, progress=seen)
             p2p = r.p2p_xy
         seconds = time.perf_counter() - t
         solver = DistanceSolver(Y.V, Y.F)
-        images = p2p[px]
-        # (36, 36): from the image of source landmark i to target landmark j
-        D = np.stack([solver.from_vertex(int(j))[images] for j in py], 1) / np.sqrt(Y.area)
+        fields = np.stack([solver.from_vertex(int(j)) for j in py], 1) / np.sqrt(Y.area)  # (n_y, 36)
+
+        def landmark_errors(p2p):  # (36, 36): from the image of source landmark i to target landmark j
+            return fields[np.asarray(p2p)[px]]
+
+        D = landmark_errors(p2p)
     scored = np.setdiff1d(np.arange(len(px)), given)  # the landmarks given are not scored
+    extra = {}
+    if r is not None and seen.zoomout is not None:
+        # a landmark start's two candidates (the run, ZoomOut from the landmarks) scored at the landmarks, with the
+        # engine's cues: the keep rule can be replayed (landmark_counts.zoomout_rules)
+        cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
+        cands = {c["kind"]: {q: c.get(q) for q in cues} for c in r.init_info["restarts"]}
+        extra = {"candidates": {}, "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run"}
+        for name, kind, p in (("run", "run", seen.run_map()), ("zoomout", ZOOMOUT_KIND, seen.zoomout)):
+            e = np.diag(landmark_errors(p))[scored]
+            extra["candidates"][name] = {"median": float(np.median(e)), "within_0.05": float(100 * np.mean(e < 0.05)),
+                                         "within_0.1": float(100 * np.mean(e < 0.1)), **cands.get(kind, {})}
     straight = np.diag(D)[scored]
     mirrored = D[scored, mirror[scored]]
     med, med_m = float(np.median(straight)), float(np.median(mirrored))
@@ -130,7 +146,7 @@ def run_one(task: dict) -> dict:
             "confidence": c.value if c else None, "flagged": bool(c.low) if c else None,
             "confidence_parts": c.parts if c else None,
             "init": {k: r.init_info.get(k) for k in ("alternative_kinds", "restarts", "kept_run")} if r else None,
-            "timings": r.timings if r else None, "seconds": seconds}
+            "timings": r.timings if r else None, "seconds": seconds, **extra}
 
 
 def row_key(t: dict) -> str:

@@ -49,7 +49,7 @@ import numpy as np
 log = logging.getLogger(__name__)
 
 __all__ = ["Confidence", "IsometryProbe", "map_confidence", "map_agreement", "with_agreement", "KEPT", "STRETCH", "AGREE",
-           "LOW", "UNSURE", "HINT"]
+           "LOW", "UNSURE", "OTHER_WAY", "HINT"]
 
 #: a distance d is kept when it changes by less than KEPT + STRETCH * d (sqrt(area) units)
 KEPT = 0.05
@@ -60,6 +60,9 @@ AGREE = 0.1
 LOW = 0.7
 #: below this a match makes another run while max_runs allows (adaptive effort)
 UNSURE = 0.8
+#: below this an automatic match is made the other way too (``Options.other_way``), and the map that reads
+#: better from both sides is kept
+OTHER_WAY = 0.9
 HINT = "add 3 to 5 landmarks where the map looks wrong (icskm match ... --landmarks FILE, or in the studio)"
 
 

@@ -124,6 +124,13 @@ class Options:
         candidate beside the runs, kept when at least as confident and as descriptive
         (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
+    other_way : bool
+        After an automatic start whose map is below
+        :data:`~icskm_core.confidence.OTHER_WAY`, the pair is matched the
+        other way too (target to source, its own automatic start), and that
+        map, read back as source to target, is kept when it disagrees and is
+        more confident (:func:`~icskm_core.pipeline.other_way_wins`).  Applied
+        by :func:`~icskm_core.pipeline.match_iter`.
     polish : int
         Iterations of the bijective refinement run on the final maps
         (:mod:`icskm_core.refine`, every vertex, both directions); 0 = none
@@ -152,6 +159,7 @@ class Options:
     init_rank: str = "distortion"
     max_runs: int = 1
     landmark_zoomout: bool = False
+    other_way: bool = False
     polish: int = 0
     seed: int = 0
 

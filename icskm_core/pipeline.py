@@ -617,6 +617,18 @@ def zoomout_wins(conf_zoomout: float, conf_run: float, desc_zoomout: float, desc
     return conf_zoomout >= conf_run + margin and desc_zoomout <= (1 + slack) * desc_run
 
 
+def other_way_wins(conf_this: float, conf_other: float, agreement: float) -> bool:
+    """Is the map made the other way (target to source, read back as source to target) kept over this one
+    (:meth:`_Matcher.other_way`)?  When the two disagree (``agreement`` below :data:`RIVALS`: two readings of the
+    pair, not two runs of one) and it is the more confident, both scored by the same probes of the source.
+
+    A body turned front to back keeps its distances and its orientation, so both readings can look right from
+    one side; the automatic start of the other side reads the shapes afresh (its own sign patterns, probes and
+    runner-up starts), and between two people it found the right reading where this side's missed it
+    (BENCHMARKS.md, *The other way*).  The benchmark replays this rule (``benchmarks/other_way.py``)."""
+    return agreement < RIVALS and conf_other > conf_this
+
+
 def is_rival(conf_other: float, conf_kept: float, margin: float = 0.0) -> bool:
     """Does another confident run's map, if it differs, lower the confidence of the map kept
     (:meth:`_Matcher.kept`)?  When it is at least as confident (``margin`` 0); the benchmark replays other margins

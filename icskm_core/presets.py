@@ -54,11 +54,11 @@ __all__ = ["PRESETS", "PRESET_NOTES", "describe_presets"]
 PRESETS: dict[str, Options] = {
     "paper": Options(),
     "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", max_runs=3,
-                       landmark_zoomout=True),
+                       landmark_zoomout=True, other_way=True),
     "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, max_runs=3,
-                        landmark_zoomout=True),
+                        landmark_zoomout=True, other_way=True),
     "thorough": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, restarts=3,
-                        max_runs=5, landmark_zoomout=True),
+                        max_runs=5, landmark_zoomout=True, other_way=True),
 }
 
 #: one line per preset, for every place that offers the choice (CLI help, the studio's menu and tooltips)

@@ -803,6 +803,74 @@ def cross_person_section(bench: Path, docs: Path | None = None) -> list[str]:
     return L + [""]
 
 
+def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
+    """Stop 20: an unsure automatic map checked against the pair matched the other way (``other_way.py``)."""
+    import json
+
+    from other_way import CAP, replay, tally
+
+    from icskm_core.confidence import LOW, OTHER_WAY
+
+    sm = load_json(bench / "other_way" / "summary.json")
+    if sm is None:
+        return []
+    rows = [json.loads(ln) for ln in (bench / "other_way" / "rows.jsonl").read_text().splitlines() if ln.strip()]
+    rows = list({r["key"]: r for r in rows}.values())
+    grid = sorted(float(t) for t in sm["all"])
+    shipped = str(OTHER_WAY)
+    L = ["## The other way: an unsure automatic map against the pair matched from the target", "",
+         "`Options.other_way` (`default`, `accurate`, `thorough`): when the automatic map's confidence is below "
+         f"`OTHER_WAY` = {OTHER_WAY}, the pair is matched again from the target to the source (its own automatic start, "
+         "runs and adaptive effort; the spectra reused), that map is read back as source -> target and scored by the "
+         "source's probes, and it is kept when the two disagree (agreement below `RIVALS`) and it is the more confident "
+         "(`pipeline.other_way_wins`). `benchmarks/other_way.py` matched every pair of the development sets, the stress "
+         f"set (but `moved`) and the two-people pairs of *Two people* with the rule off, and the other way wherever the "
+         f"map was below {CAP}, both maps scored against the truth (two people: at the 36 named points, *right* when the "
+         "median landmark error is below 0.1; elsewhere *right* at 80 % within 0.05); the rule is replayed on them with "
+         f"the engine's function, for each threshold t ({machine()}, two pairs at a time: the seconds are not speed "
+         f"figures). *Silent*: wrong and not flagged (confidence at or above LOW = {LOW}). t = 0: never (the engine "
+         "before this stop).", "",
+         "| t | right | wrong | silent | right flagged | other way kept | % within 0.05 | seconds per pair |",
+         "|---|---|---|---|---|---|---|---|"]
+    for t in grid:
+        a = sm["all"][str(t)]
+        L.append(f"| {t:g}{' (shipped)' if str(t) == shipped else ''} | {a['right']} | {a['wrong']} | {a['silent']} | "
+                 f"{a['right_flagged']} | {a['other_kept']} | {a['within_0.05']:.2f} | {a['seconds']:.0f} |")
+    L += ["", "Per set, never (t = 0) and at the shipped t: right, silent, right flagged; % within 0.05; seconds per pair:",
+          "", "| set | pairs | never | shipped |", "|---|---|---|---|"]
+    f = lambda a: (f"{a['right']}, {a['silent']}, {a['right_flagged']}; {a['within_0.05']:.1f}; "  # noqa: E731
+                   f"{a['seconds']:.0f} s")
+    for name, v in sm["per_set"].items():
+        L.append(f"| {name} | {v['0.0']['pairs']} | {f(v['0.0'])} | {f(v[shipped])} |")
+    L += ["", "Leave one class out (*cross*: the two-people pairs): each class scored with the t that gives the *other* "
+          "classes the most right maps, then the fewest silent ones, then the smallest t (the least time):", "",
+          "| class | pairs | t chosen on the others | right (never -> chosen) | silent | right flagged | seconds per pair |",
+          "|---|---|---|---|---|---|---|"]
+    for c, v in sm["loco"].items():
+        n = v["never"]
+        L.append(f"| {c} | {v['pairs']} | {v['t']:g} | {n['right']} -> {v['right']} | {n['silent']} -> {v['silent']} | "
+                 f"{n['right_flagged']} -> {v['right_flagged']} | {n['seconds']:.0f} -> {v['seconds']:.0f} |")
+    kept = [(r, replay(r, float(shipped))) for r in rows]
+    kept = [(r, g) for r, g in kept if g["kept"] == "other"]
+    if kept:
+        L += ["", f"Where the other way is kept at t = {OTHER_WAY} (% within 0.05, confidence, right; two people: the "
+              "share of the named points within 0.05):", "",
+              "| set | pair | this way | the other way | agreement |", "|---|---|---|---|---|"]
+        for r, g in sorted(kept, key=lambda x: (x[0]["set"], x[0]["key"])):
+            fw = r["forward"]
+            L.append(f"| {r['set']} | {r['key'].replace('_to_', ' -> ')} | {fw['within_0.05']:.1f}, {fw['confidence']:.2f}, "
+                     f"{'right' if fw['right'] else 'wrong'} | {g['within_0.05']:.1f}, {g['confidence']:.2f}, "
+                     f"{'right' if g['right'] else 'wrong'} | {r['other']['agreement']:.2f} |")
+    silent = [(r, g) for r in rows for g in [replay(r, float(shipped))] if not g["right"] and g["confidence"] >= LOW]
+    if silent:
+        L += ["", f"Still silent at t = {OTHER_WAY}: " + "; ".join(
+            f"{r['set']} {r['key'].replace('_to_', ' -> ')} ({g['within_0.05']:.1f} % within 0.05, confidence "
+            f"{g['confidence']:.2f}{', the other way ' + format(r['other']['within_0.05'], '.1f') + ' at ' + format(r['other']['confidence'], '.2f') if 'other' in r else ''})"
+            for r, g in silent) + "."]
+    assert tally(rows, float(shipped)) == sm["all"][shipped]  # the summary is this code's replay of these rows
+    return L + [""]
+
+
 def _cross_person_landmarks(sm: dict | None) -> list[str]:
     """Two people from K of their named points, ICSKM against pyFM's ZoomOut, scored at the other points."""
     import numpy as np
@@ -952,7 +1020,8 @@ def block(bench: Path) -> str:
     docs.mkdir(exist_ok=True)
     L = [BEGIN, "", header()]
     L += (confidence_section(bench, docs) + effort_section(bench) + careful_section(bench) + rerun_section(bench)
-          + landmark_rerun_section(bench) + cross_person_section(bench, docs) + zoomout_section(bench, docs)
+          + landmark_rerun_section(bench) + other_way_section(bench, docs) + cross_person_section(bench, docs)
+          + zoomout_section(bench, docs)
           + stress_landmark_section(bench, docs)
           + landmark_sections(bench, docs))
     return "\n".join(L + [END])
@@ -968,7 +1037,8 @@ SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(
             "zoomout": ("## Landmark starts: ZoomOut from the landmarks", zoomout_section),
             "stress_landmarks": ("## Landmark starts on remeshed targets", stress_landmark_section,
                                  "## Landmarks as constraints"),
-            "cross_person": ("## Two people", cross_person_section, "## Landmark starts: ZoomOut from the landmarks")}
+            "cross_person": ("## Two people", cross_person_section, "## Landmark starts: ZoomOut from the landmarks"),
+            "other_way": ("## The other way", other_way_section, "## Two people")}
 
 
 def write_sections(bench: Path, names: list[str]) -> None:

@@ -122,7 +122,11 @@ class _Progress:
         from .icskm import IterationState
 
         if not isinstance(ev, IterationState):  # a preparation phase (name, detail, seconds)
-            self._line(f"{ev.name}: {ev.detail} ({ev.seconds:.1f}s)", final=True)
+            from .pipeline import OtherWayStep
+
+            # the other way's iterations overwrite one line (a terminal) or are left out (a log)
+            last = not isinstance(ev, OtherWayStep) or ev.iteration == ev.n_iterations
+            self._line(f"{ev.name}: {ev.detail} ({ev.seconds:.1f}s)", final=last)
             return
         el = ev.elapsed
         eta = el / ev.iteration * (ev.n_iterations - ev.iteration)

@@ -32,6 +32,14 @@ calibration in BENCHMARKS.md (``benchmarks/confidence_calibration.py``:
 how well the number separates maps within 0.05 at >= 80 % from the others,
 on the development pairs and on the stress set, leave one class out).
 
+An automatic map below :data:`OTHER_WAY` is also checked the other way
+(``Options.other_way``, :meth:`~icskm_core.pipeline._Matcher.other_way`):
+the pair matched from the target to the source, read back, and scored by
+the same probes of the source.  Two readings that disagree cannot both be
+right; the more confident is kept.  Between two people the automatic start
+of one side can settle on a body turned front to back that the other side
+reads right (BENCHMARKS.md, *The other way*).
+
 A map can be right and still worth another run: below :data:`UNSURE`
 (above ``LOW``) a match makes more runs while ``max_runs`` allows (adaptive
 effort), and keeps the best.  The two thresholds answer two questions:

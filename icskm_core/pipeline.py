@@ -16,7 +16,7 @@ import numpy as np
 
 from . import init as _init
 from .anchors import Anchors, inconsistent_landmarks, landmark_anchors
-from .confidence import Confidence, IsometryProbe, map_agreement, map_confidence, with_agreement
+from .confidence import OTHER_WAY, Confidence, IsometryProbe, map_agreement, map_confidence, with_agreement
 from .descriptors import compare_rows, descriptor_distance, wks
 from .icskm import IterationState, Options, iterate, map_from_C
 from .orientation import CONFIDENT, OrientationProbe
@@ -28,7 +28,7 @@ from .zoomout import zoomout_iter
 log = logging.getLogger(__name__)
 
 __all__ = ["Phase", "SpectrumReady", "AnchorsReady", "InitDone", "RunStarted", "RunScored", "RunSelected", "MapsReady",
-           "PolishStep", "ConfidenceReady", "MatchResult", "match_iter", "match", "run_rank_key", "keep_run", "RIVALS"]
+           "PolishStep", "OtherWayStep", "OtherWayDone", "ConfidenceReady", "MatchResult", "match_iter", "match", "run_rank_key", "keep_run", "RIVALS"]
 
 
 @dataclass(frozen=True)
@@ -113,6 +113,25 @@ class PolishStep(Phase):
     """One iteration of the bijective refinement ("polish"): a :class:`~icskm_core.refine.RefineState`."""
 
     state: object
+
+
+@dataclass(frozen=True, kw_only=True)
+class OtherWayStep(Phase):
+    """An iteration of the match made the other way ("other way"): the other direction's, so no
+    :class:`~icskm_core.icskm.IterationState` (its maps run from the target to the source)."""
+
+    iteration: int
+    n_iterations: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class OtherWayDone(Phase):
+    """The pair matched the other way ("other way", ``Options.other_way``): that map's confidence read from the
+    source, its agreement with the map kept so far, and whether it is kept (a :class:`RunSelected` follows)."""
+
+    confidence: Confidence
+    agreement: float
+    kept: bool
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -558,9 +577,50 @@ class _Matcher:
             conf = map_confidence(self.mesh_x, self.mesh_y, maps.xy, isometry=self.isometry(), orientation=self.probe)
             if agreement is not None:
                 conf = with_agreement(conf, agreement)
+        seconds = time.perf_counter() - t
+        maps, conf = yield from self.other_way(maps, conf)
+        t = time.perf_counter() - seconds
         if conf.low:
             log.info("%s", conf.line())  # front ends show it (the CLI's last line, the studio's status)
         yield ConfidenceReady("confidence", conf.line(), time.perf_counter() - t, confidence=conf)
+
+    def other_way(self, maps, conf):
+        """``Options.other_way``: an automatic map below :data:`~icskm_core.confidence.OTHER_WAY` is checked
+        against the pair matched the other way (target to source, its own automatic start and runs, the spectra
+        reused), read back as source to target and scored by this side's probes; it is kept when the two
+        disagree and it is the more confident (:func:`other_way_wins`).  Its events come as ``other way``
+        phases (its iterations are the other direction's: no :class:`~icskm_core.icskm.IterationState`).
+        Returns ``(maps, confidence)`` of the map kept."""
+        o = self.options
+        if not (o.other_way and isinstance(self.init, str) and self.init == "auto" and conf.value < OTHER_WAY):
+            return maps, conf
+        t = time.perf_counter()
+        yield Phase("other way", f"confidence {conf.value:.2f}: the target matched to the source", 0.0)
+        back = _Final()
+        for ev in match_iter(self.mesh_y, self.mesh_x, replace(o, other_way=False), init="auto",
+                             spectra=(self.sy, self.sx), confidence=True, inverse=True):
+            back.feed(ev)
+            if isinstance(ev, Phase):
+                yield Phase("other way", f"{ev.name}: {ev.detail}", ev.seconds)
+            else:
+                yield OtherWayStep("other way", f"iteration {ev.iteration}/{ev.n_iterations} k={ev.k}",
+                                   ev.timings["total"], iteration=ev.iteration, n_iterations=ev.n_iterations)
+        p_yx, p_xy = back.maps  # that match's source is this one's target
+        other = map_confidence(self.mesh_x, self.mesh_y, p_xy, isometry=self.isometry(), orientation=self.probe)
+        agreement = map_agreement(self.mesh_y, maps.xy, p_xy, self.isometry().samples)
+        kept = other_way_wins(conf.value, other.value, agreement)
+        log.info("the other way: confidence %.2f against %.2f, agreement %.2f: %s kept", other.value, conf.value,
+                 agreement, "that map" if kept else "this one")
+        yield OtherWayDone("other way", f"confidence {other.value:.2f} against {conf.value:.2f}, agreement "
+                                        f"{agreement:.2f}: {'the other way' if kept else 'this way'} kept",
+                           time.perf_counter() - t, confidence=other, agreement=agreement, kept=kept)
+        if not kept:
+            return maps, conf
+        k = o.k
+        C = pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[p_xy, :k]).T  # Phi_y[p_xy] C ~ Phi_x
+        yield RunSelected("select", f"the other way kept (confidence {other.value:.2f})", 0.0, run=self.runs_done,
+                          state=None, maps=(p_xy, p_yx), C=C, kind=OTHER_WAY_KIND)
+        return _RunMaps(None, (p_xy, p_yx)), other
 
     def _maps_ready(self, detail, seconds, maps: "_RunMaps") -> MapsReady:
         p_xy, p_yx = maps.both() if self.inverse else (maps.xy, None)
@@ -607,6 +667,34 @@ ZOOMOUT_KIND = "zoomout from the landmarks, refined"
 ZOOMOUT_MARGIN = 0.0
 ZOOMOUT_SLACK = 0.02
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}
+
+
+class _Final:
+    """The final maps of a :func:`match_iter` stream, read as :func:`match` reads them."""
+
+    def __init__(self):
+        self.polished = self.state = self.C = None
+
+    def feed(self, ev) -> None:
+        if isinstance(ev, RunSelected):
+            self.polished, self.C = ev.maps, ev.C
+            self.state = self.state if ev.state is None else ev.state
+        elif isinstance(ev, MapsReady):
+            self.polished = (ev.p2p_xy, ev.p2p_yx)
+        elif isinstance(ev, PolishStep):
+            self.polished = (ev.state.p2p_xy, ev.state.p2p_yx)
+        elif not isinstance(ev, Phase):
+            self.state = ev
+
+    @property
+    def maps(self) -> tuple:
+        """``(p2p_xy, p2p_yx)`` (copies); from the last iteration's state when no phase carried maps."""
+        if self.polished is not None:
+            return tuple(None if p is None else np.array(p) for p in self.polished)
+        return self.state.maps()
+
+
+OTHER_WAY_KIND = "the other way"
 
 
 def zoomout_wins(conf_zoomout: float, conf_run: float, desc_zoomout: float, desc_run: float, margin: float,
@@ -708,13 +796,13 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     timings: dict = {"spectrum_source": 0.0, "spectrum_target": 0.0, "init": 0.0, "iterations": 0.0}
     history = []
     info: dict = {}
-    state = None
-    polished = kept_C = None
+    final = _Final()
     run = 0
     t_it = t_end = None
     landmark_info = None
     conf = None
     for ev in match_iter(mesh_x, mesh_y, options, inverse=inverse, **kwargs):
+        final.feed(ev)
         if isinstance(ev, Phase):
             if isinstance(ev, AnchorsReady):
                 check = ev.check
@@ -739,23 +827,20 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
                 conf = ev.confidence
                 timings["confidence"] = ev.seconds
             elif isinstance(ev, RunSelected):
-                polished, kept_C = ev.maps, ev.C
-                state = state if ev.state is None else ev.state
                 info["kept_run"] = ev.run
             elif isinstance(ev, MapsReady):
                 timings["final_map"] = ev.seconds
-                polished = (ev.p2p_xy, ev.p2p_yx)
-            elif ev.name == "zoomout":
-                timings["zoomout"] = timings.get("zoomout", 0.0) + ev.seconds
+            elif isinstance(ev, OtherWayDone):
+                info["other_way"] = {"confidence": ev.confidence.value, "agreement": ev.agreement, "kept": ev.kept}
+            elif ev.name in ("zoomout", "other way"):
+                timings[ev.name.replace(" ", "_")] = timings.get(ev.name.replace(" ", "_"), 0.0) + ev.seconds
             elif isinstance(ev, PolishStep):
                 timings[ev.name] = timings.get(ev.name, 0.0) + ev.seconds  # "polish", or "refine" (a candidate)
-                polished = (ev.state.p2p_xy, ev.state.p2p_yx)
             if isinstance(ev, (SpectrumReady, AnchorsReady)) or ev.name == "init":
                 t_it = time.perf_counter()
             elif (isinstance(ev, (RunSelected, MapsReady, PolishStep)) or ev.name == "zoomout") and t_end is None:
                 t_end = time.perf_counter() - ev.seconds  # the iterations (and the scoring of restarts) ended here
         else:
-            state = ev
             entry = {"iteration": ev.iteration, "k": ev.k, "distortion": ev.distortion,
                      "n_pairs": ev.n_pairs, "seconds": ev.timings["total"]}
             if options.restarts > 1 or run > 0:
@@ -764,8 +849,9 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
         if progress is not None:
             progress(ev)
     timings["iterations"] = (t_end if t_end is not None else time.perf_counter()) - t_it
-    if polished is not None:
-        p2p_xy, p2p_yx = (None if p is None else np.array(p) for p in polished)
+    state = final.state
+    if final.polished is not None:
+        p2p_xy, p2p_yx = final.maps
     else:
         t = time.perf_counter()
         p2p_xy, p2p_yx = state.maps() if inverse else (np.array(state.p2p_xy), None)
@@ -774,5 +860,5 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
     clean_info = dict(info)
     if landmark_info is not None:
         clean_info["landmarks"] = landmark_info
-    return MatchResult(p2p_xy, p2p_yx, np.array(state.C if kept_C is None else kept_C), history, timings, options,
+    return MatchResult(p2p_xy, p2p_yx, np.array(state.C if final.C is None else final.C), history, timings, options,
                        clean_info, conf)

@@ -38,6 +38,11 @@ after a landmark start: :mod:`icskm_core.confidence`).
 A pair whose first run is confident and whose init found no runner-up
 costs what it cost before.  ``paper`` makes one run.
 
+An automatic map below ``OTHER_WAY`` is checked the other way in every
+preset but ``paper`` (``other_way``): the target matched to the source,
+read back, kept when it disagrees and is the more confident
+(:func:`~icskm_core.pipeline.other_way_wins`; BENCHMARKS.md, *The other way*).
+
 A landmark start is read twice in every preset but ``paper``
 (``landmark_zoomout``): ZoomOut from the landmarks' start, refined, is a
 candidate beside the runs (:mod:`icskm_core.zoomout`; kept when at least as

@@ -83,7 +83,7 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     from icskm_core.confidence import Confidence
 
     X, Y = demo[:2]
-    o = replace(PRESETS["default"], k=30, iters=4, samples=300, k_start=10, max_runs=3)
+    o = replace(PRESETS["default"], k=30, iters=4, samples=300, k_start=10, max_runs=3, other_way=False)
     real = P._init.automatic_start
 
     inits = {}
@@ -144,7 +144,8 @@ def test_two_confident_runs_that_disagree_are_low(demo, monkeypatch):
     start = Start(p2p=ident.copy(), alternatives=(Start(p2p=mirror[ident]),))
     monkeypatch.setattr(P._init, "automatic_start", lambda *a, **k: (start, {"alternatives": 1}))
     monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(0.9, {"isometry": 0.9, "orientation": 1.0}))
-    o = replace(PRESETS["default"], k=30, iters=2, samples=300, k_start=10)  # max_runs 3: the runner-up is run
+    # max_runs 3: the runner-up is run (the other way is off: only the runs' agreement is tested)
+    o = replace(PRESETS["default"], k=30, iters=2, samples=300, k_start=10, other_way=False)
     events = list(P.match_iter(X, Y, o, cache=False, parallel=False))
     names = [e.name for e in events if isinstance(e, P.Phase)]
     conf = events[-1].confidence
@@ -172,8 +173,8 @@ def test_a_disagreeing_run_lowers_the_confidence_only_when_it_is_at_least_as_con
     values = iter([first, second])  # the runs are scored in order: the start's, then the runner-up's
     monkeypatch.setattr(P, "map_confidence", lambda *a, **k: (lambda v: Confidence(v, {"isometry": v, "orientation": 1.0}))(
         next(values)))
-    # both runs above UNSURE: the runner-up is run (it always is), no fresh start after it
-    o = replace(PRESETS["default"], k=30, iters=2, samples=300, k_start=10)
+    # both runs above UNSURE: the runner-up is run (it always is), no fresh start after it; the other way is off
+    o = replace(PRESETS["default"], k=30, iters=2, samples=300, k_start=10, other_way=False)
     events = list(P.match_iter(X, Y, o, cache=False, parallel=False))
     scored = {e.run: e.confidence.value for e in events if isinstance(e, P.RunScored)}
     kept = next(e for e in events if isinstance(e, P.RunSelected)).run
@@ -209,3 +210,55 @@ def test_keep_run_weighs_rival_runs_by_their_descriptors():
     # three runs, the last a copy of the first: the two readings compared once each
     assert keep_run([key(0.9, 4.0), key(0.9, 5.0), key(0.9, 3.0)], [0.30, 0.23, 0.31],
                     lambda a, b: 1.0 if {a, b} == {0, 2} else 0.05) == 1
+
+
+def test_an_unsure_automatic_map_is_checked_the_other_way(demo, monkeypatch):
+    """Options.other_way: the automatic start of this side gives the mirror image (its map is unsure), the other
+    side's gives the truth; matched the other way and read back, that map disagrees with this one and is the more
+    confident: it is kept, with its confidence, and the result carries both maps of it.  A confident map, a
+    landmark start and ``other_way=False`` are never matched the other way."""
+    from dataclasses import replace
+
+    import icskm_core.pipeline as P
+    from icskm_core import PRESETS, compute_spectrum
+    from icskm_core.confidence import OTHER_WAY, map_agreement
+    from icskm_core.init import Start
+
+    X, Y = demo[:2]
+    ident = np.arange(X.n_vertices)
+    mirror = cKDTree(Y.V).query(Y.V * [-1, 1, 1])[1]  # the demo pair shares its vertex order: so do the mirrors
+
+    def starts(wrong_side):
+        def automatic_start(mesh_x, *a, **k):
+            return Start(p2p=(mirror if mesh_x is wrong_side else ident).copy(), kind="signs"), {}
+        return automatic_start
+
+    o = replace(PRESETS["default"], k=30, iters=3, samples=300, k_start=10, max_runs=1)
+    spectra = (compute_spectrum(X, o.k, cache=False), compute_spectrum(Y, o.k, cache=False))
+
+    def run(options, wrong_side, **kw):
+        monkeypatch.setattr(P._init, "automatic_start", starts(wrong_side))
+        events = []
+        res = P.match(X, Y, options, spectra=spectra, parallel=False, progress=events.append, **kw)
+        return res, [e for e in events if isinstance(e, P.Phase) and e.name == "other way"]
+
+    res, other = run(o, X)  # this side's start is the mirror image
+    done = [e for e in other if isinstance(e, P.OtherWayDone)]
+    assert len(done) == 1 and done[0].kept and done[0].agreement < P.RIVALS
+    assert any(isinstance(e, P.OtherWayStep) for e in other)  # its iterations are reported, as phases
+    assert res.init_info["other_way"]["kept"] and res.confidence.value == pytest.approx(done[0].confidence.value)
+    near = lambda mesh, p2p: map_agreement(mesh, p2p, ident, ident)  # noqa: E731 (images within 0.1 sqrt(area))
+    assert not res.confidence.low and near(Y, res.p2p_xy) > 0.9 and near(X, res.p2p_yx) > 0.9
+    assert res.C.shape == (o.k, o.k)
+
+    mirrored, other = run(replace(o, other_way=False), X)
+    assert not other and mirrored.confidence.value < min(OTHER_WAY, res.confidence.value)
+    assert near(Y, mirrored.p2p_xy) < 0.5
+
+    sure, other = run(o, Y)  # this side's start is the truth: confident, one way only
+    assert not other and sure.confidence.value >= OTHER_WAY and "other_way" not in sure.init_info
+
+    lm = np.stack([np.arange(0, X.n_vertices, X.n_vertices // 5)[:5]] * 2, 1)
+    mirrored_landmarks = np.stack([lm[:, 0], mirror[lm[:, 0]]], 1)  # a landmark start that reads as unsure
+    _, other = run(replace(o, landmark_zoomout=False), X, landmarks=mirrored_landmarks, init="landmarks")
+    assert not other

@@ -111,9 +111,11 @@ def test_thorough_restarts_on_scape_humans(data, src, tgt):
     the full iterations, has the lower pullback residual.  mesh017 -> mesh015: a restart's fresh
     init ends in the mirror image, with a residual 25 % lower than the true map's: orientation
     ranks first, so it is not kept."""
+    from dataclasses import replace
+
     X = read_mesh(data / f"scape/meshes/{src}.off")
     Y = read_mesh(data / f"scape/meshes/{tgt}.off")
-    res = match(X, Y, PRESETS["thorough"], init="auto")
+    res = match(X, Y, replace(PRESETS["thorough"], other_way=False), init="auto")  # the runs' own ranking
     runs = res.init_info["restarts"]
     kept = runs[res.init_info["kept_run"]]
     assert kept["orientation"] >= 0.5

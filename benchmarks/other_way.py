@@ -17,12 +17,12 @@ This script measures, on every pair, what ``Options.other_way`` would do:
    isometry probe's samples), exactly as the engine compares them;
 3. both maps are scored against the truth: the protocol's % within 0.05
    on the development and stress pairs; on the two-people pairs
-   (``cross_person.py``'s 16) the share of the 36 named points within 0.05
+   (``cross_person.py``'s 16, both ways) the share of the 36 named points within 0.05
    and the median landmark error (*right* below ``cross_person.RIGHT``).
 
 Then a threshold ``t`` is replayed: below ``t`` the other way is made and
 kept by :func:`~icskm_core.pipeline.other_way_wins`.  For each class
-(``cross`` is the two-people pairs) ``t`` is chosen on the *other*
+(the two-people pairs are two classes, one per direction) ``t`` is chosen on the *other*
 classes: the most right maps, then the fewest silent failures (wrong, not
 flagged below ``LOW``), then the smallest ``t`` (the least time).
 
@@ -54,10 +54,16 @@ def tasks(sets: list[str], out: Path) -> list[dict]:
 
     dense = [s for s in sets if s != "cross"]
     ts = [t for t in tasks_for(dense, out, "default") if t["set"] != "stress-moved"] if dense else []
-    if "cross" in sets:
+    if "cross" in sets:  # both directions of each pair: each direction is a class of its own
+        both = [p for s, t in pairs_drawn(16) for p in ((s, t), (t, s))]
         ts += [{"set": "cross", "key": f"{s}_to_{t}", "source": str(shape_path(s)), "target": str(shape_path(t)),
-                "truth": None, "preset": "default", "class": "cross", "names": [s, t]} for s, t in pairs_drawn(16)]
+                "truth": None, "preset": "default", "class": cross_class(s), "names": [s, t]} for s, t in both]
     return ts
+
+
+def cross_class(source: str) -> str:
+    """The class of a two-people pair: its direction."""
+    return "cross, SCAPE -> david" if source.startswith("mesh") else "cross, david -> SCAPE"
 
 
 def _scorer(task, X, Y):

@@ -824,7 +824,7 @@ def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
          "runs and adaptive effort; the spectra reused), that map is read back as source -> target and scored by the "
          "source's probes, and it is kept when the two disagree (agreement below `RIVALS`) and it is the more confident "
          "(`pipeline.other_way_wins`). `benchmarks/other_way.py` matched every pair of the development sets, the stress "
-         f"set (but `moved`) and the two-people pairs of *Two people* with the rule off, and the other way wherever the "
+         f"set (but `moved`) and the two-people pairs of *Two people*, both ways, with the rule off, and the other way wherever the "
          f"map was below {CAP}, both maps scored against the truth (two people: at the 36 named points, *right* when the "
          "median landmark error is below 0.1; elsewhere *right* at 80 % within 0.05); the rule is replayed on them with "
          f"the engine's function, for each threshold t ({machine()}, two pairs at a time: the seconds are not speed "
@@ -842,7 +842,7 @@ def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
                    f"{a['seconds']:.0f} s")
     for name, v in sm["per_set"].items():
         L.append(f"| {name} | {v['0.0']['pairs']} | {f(v['0.0'])} | {f(v[shipped])} |")
-    L += ["", "Leave one class out (*cross*: the two-people pairs): each class scored with the t that gives the *other* "
+    L += ["", "Leave one class out (the two-people pairs are two classes, one per direction): each class scored with the t that gives the *other* "
           "classes the most right maps, then the fewest silent ones, then the smallest t (the least time):", "",
           "| class | pairs | t chosen on the others | right (never -> chosen) | silent | right flagged | seconds per pair |",
           "|---|---|---|---|---|---|---|"]

@@ -57,6 +57,9 @@ $PY benchmarks/landmark_counts.py "$OUT" --tag wide --counts 5 --weights 1 --wid
 $PY benchmarks/landmark_counts.py "$OUT" --data scape --pairs benchmarks/pairs_scape_subset.txt --weights 1 --widths 0.05 --pyfm --variant remeshed
 $PY benchmarks/landmark_counts.py "$OUT" --pairs benchmarks/pairs_tosca_subset.txt --counts 5,20,50 --weights 1 --widths 0.05 --variant remeshed
 $PY benchmarks/cross_person.py "$OUT"
+$PY benchmarks/cross_person.py "$OUT" --landmarks 5 --pyfm
+# stop 20: the other way (both readings of every pair below 0.95; the threshold replayed)
+$PY benchmarks/other_way.py "$OUT"
 $PY benchmarks/landmark_check.py "$OUT"
 $PY benchmarks/landmark_loop.py "$OUT"
 $PY benchmarks/quality_map.py "$OUT"

@@ -1,5 +1,7 @@
 """Accuracy floors on the benchmark meshes (skipped without ../shared/data)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -64,7 +66,7 @@ def test_automatic_init_turns_a_mirror_image_around(data):
     assert turned and info["mirrors_turned_around"] >= 1, info["alternative_kinds"]
     assert max(_score(X, Y, a.dense(sx, sy))["within_0.1"] for a in turned) >= 80
 
-    res = match(X, Y, PRESETS["default"], init="auto")
+    res = match(X, Y, replace(PRESETS["default"], other_way=False), init="auto")  # the init's and the runs' doing
     s = _score(X, Y, res.p2p_xy)
     assert s["within_0.05"] >= 85, (s, res.init_info["restarts"])
 
@@ -85,7 +87,7 @@ def test_careful_probe_of_a_mirror_finds_a_body_the_short_probes_twist(data):
     assert start.alternatives and start.alternatives[0].kind == "mirror, careful", info["careful_mirror"]
     assert _score(X, Y, start.alternatives[0].dense(sx, sy))["within_0.05"] >= 80
 
-    res = match(X, Y, PRESETS["default"], init="auto")
+    res = match(X, Y, replace(PRESETS["default"], other_way=False), init="auto")  # the init's and the runs' doing
     assert _score(X, Y, res.p2p_xy)["within_0.05"] >= 85, res.init_info["restarts"]
 
 
@@ -111,8 +113,6 @@ def test_thorough_restarts_on_scape_humans(data, src, tgt):
     the full iterations, has the lower pullback residual.  mesh017 -> mesh015: a restart's fresh
     init ends in the mirror image, with a residual 25 % lower than the true map's: orientation
     ranks first, so it is not kept."""
-    from dataclasses import replace
-
     X = read_mesh(data / f"scape/meshes/{src}.off")
     Y = read_mesh(data / f"scape/meshes/{tgt}.off")
     res = match(X, Y, replace(PRESETS["thorough"], other_way=False), init="auto")  # the runs' own ranking

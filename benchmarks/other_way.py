@@ -29,6 +29,7 @@ flagged below ``LOW``), then the smallest ``t`` (the least time).
 Rows: ``OUT/other_way/rows.jsonl`` (a re-run skips pairs done).
 
 Usage: python benchmarks/other_way.py OUT_DIR [--sets tosca,scape,scape-extra,stress,cross] [--jobs 2]
+       [--variants remeshed,coarse,fine,noisy]  (the stress set's; ``moved`` is ``remeshed`` turned and scaled)
 """
 
 from __future__ import annotations
@@ -48,12 +49,14 @@ THRESHOLDS = (0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
 RIGHT_DENSE = 80.0  # % within 0.05: a right map (confidence_calibration.RIGHT)
 
 
-def tasks(sets: list[str], out: Path) -> list[dict]:
+def tasks(sets: list[str], out: Path, variants: tuple = ("remeshed", "coarse", "fine", "noisy")) -> list[dict]:
     from confidence_calibration import tasks_for
     from cross_person import pairs_drawn, shape_path
 
     dense = [s for s in sets if s != "cross"]
-    ts = [t for t in tasks_for(dense, out, "default") if t["set"] != "stress-moved"] if dense else []
+    keep = {f"stress-{v}" for v in variants}
+    ts = ([t for t in tasks_for(dense, out, "default") if not t["set"].startswith("stress-") or t["set"] in keep]
+          if dense else [])
     if "cross" in sets:  # both directions of each pair: each direction is a class of its own
         both = [p for s, t in pairs_drawn(16) for p in ((s, t), (t, s))]
         ts += [{"set": "cross", "key": f"{s}_to_{t}", "source": str(shape_path(s)), "target": str(shape_path(t)),
@@ -179,10 +182,11 @@ def main() -> None:
     ap.add_argument("out")
     ap.add_argument("--sets", default="tosca,scape,scape-extra,stress,cross")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--variants", default="remeshed,coarse,fine,noisy", help="the stress set's variants run")
     a = ap.parse_args()
     out = Path(a.out) / "other_way"
     out.mkdir(parents=True, exist_ok=True)
-    done = run_resumable(run_one, tasks(a.sets.split(","), Path(a.out)), a.jobs, out / "rows.jsonl", lambda r: r["key"],
+    done = run_resumable(run_one, tasks(a.sets.split(","), Path(a.out), tuple(a.variants.split(","))), a.jobs, out / "rows.jsonl", lambda r: r["key"],
                          lambda r: f"{r['key']}: forward {r['forward']['within_0.05']:.1f} ({r['forward']['confidence']:.2f})"
                                    + (f", other way {r['other']['within_0.05']:.1f} ({r['other']['confidence']:.2f}, "
                                       f"agreement {r['other']['agreement']:.2f})" if "other" in r else ""))

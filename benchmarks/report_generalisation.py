@@ -850,6 +850,19 @@ def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
         n = v["never"]
         L.append(f"| {c} | {v['pairs']} | {v['t']:g} | {n['right']} -> {v['right']} | {n['silent']} -> {v['silent']} | "
                  f"{n['right_flagged']} -> {v['right_flagged']} | {n['seconds']:.0f} -> {v['seconds']:.0f} |")
+    a_all = sm["all"]
+    best = max(grid, key=lambda t: (a_all[str(t)]["right"], -a_all[str(t)]["silent"], -t))
+    gained = [c for c, v in sm["loco"].items() if v["never"]["right"] < tally(
+        [r for r in rows if r["class"] == c], best)["right"]]
+    dense_kept = sum(replay(r, max(grid))["kept"] == "other" for r in rows if r["set"] != "cross")
+    L += ["", f"On every class together the same criterion chooses t = {best:g} (shipped: {OTHER_WAY:g}). " + (
+          "The other way changes no map of the development and stress pairs at any t (the two readings agree wherever "
+          "it is made); it costs their time only. " if not dense_kept else
+          f"The other way is kept on {dense_kept} development or stress pairs at t = {max(grid):g}. ")
+          + "Its gains are on the two-people pairs" + (
+              ", and there in one direction only: held out, " + ", ".join(
+                  f"*{c}* gets t = {sm['loco'][c]['t']:g} from the other classes" for c in gained)
+              + ", so no other class predicts them: the threshold rests on these pairs alone." if gained else ".")]
     kept = [(r, replay(r, float(shipped))) for r in rows]
     kept = [(r, g) for r, g in kept if g["kept"] == "other"]
     if kept:
@@ -981,8 +994,11 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 19, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Measured at stop 19, with a disagreeing run counted in the confidence only when it is at least "
+            f"re-measured at stops 12 to 20, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Measured at stop 20: *The other way* (an unsure automatic map checked against the pair matched "
+            "from the target, `Options.other_way`); every other section was measured before it, and on the two-people "
+            "pairs *The other way* supersedes *Two people*'s automatic table (the same forward runs; where the other way is "
+            "kept, and what it changed, is listed there). Measured at stop 19, with a disagreeing run counted in the confidence only when it is at least "
             "as confident as the map kept: *Two people* and *Landmark starts on remeshed targets*; the flag table of "
             "*Adaptive effort* and its agreement replay re-score the same stored runs with that rule (it changes no run "
             "and no map, only the final confidence). Measured at stop 18, with a landmark start read twice (ZoomOut from the landmarks beside the "

@@ -70,7 +70,7 @@ LOW = 0.7
 UNSURE = 0.8
 #: below this an automatic match is made the other way too (``Options.other_way``), and the map that reads
 #: better from both sides is kept
-OTHER_WAY = 0.9
+OTHER_WAY = 0.85
 HINT = "add 3 to 5 landmarks where the map looks wrong (icskm match ... --landmarks FILE, or in the studio)"
 
 

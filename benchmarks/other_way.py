@@ -158,6 +158,12 @@ def tally(rows: list[dict], t: float) -> dict:
             "seconds": float(np.mean([g["seconds"] for g in got]))}
 
 
+def criterion(a: dict, t: float) -> tuple:
+    """How thresholds are compared (higher is better): the most right maps, then the fewest silent ones, then the
+    smallest threshold (the least time)."""
+    return (a["right"], -a["silent"], -t)
+
+
 def analyse(rows: list[dict]) -> dict:
     from icskm_core.confidence import OTHER_WAY
 
@@ -165,13 +171,11 @@ def analyse(rows: list[dict]) -> dict:
     out = {"per_set": {s: {str(t): tally([r for r in rows if r["set"] == s], t) for t in grid}
                        for s in sorted({r["set"] for r in rows})},
            "all": {str(t): tally(rows, t) for t in grid}, "loco": {}, "shipped": OTHER_WAY}
+    out["chosen_on_all"] = max(grid, key=lambda t: criterion(out["all"][str(t)], t))
     for c in sorted({r["class"] for r in rows}):
         others = [r for r in rows if r["class"] != c]
 
-        def key(t):
-            a = tally(others, t)
-            return (a["right"], -a["silent"], -t)
-        best = max(grid, key=key)
+        best = max(grid, key=lambda t: criterion(tally(others, t), t))
         out["loco"][c] = {"t": best, **tally([r for r in rows if r["class"] == c], best),
                           "never": tally([r for r in rows if r["class"] == c], 0.0)}
     return out

@@ -850,8 +850,7 @@ def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
         n = v["never"]
         L.append(f"| {c} | {v['pairs']} | {v['t']:g} | {n['right']} -> {v['right']} | {n['silent']} -> {v['silent']} | "
                  f"{n['right_flagged']} -> {v['right_flagged']} | {n['seconds']:.0f} -> {v['seconds']:.0f} |")
-    a_all = sm["all"]
-    best = max(grid, key=lambda t: (a_all[str(t)]["right"], -a_all[str(t)]["silent"], -t))
+    best = sm["chosen_on_all"]
     gained = [c for c, v in sm["loco"].items() if v["never"]["right"] < tally(
         [r for r in rows if r["class"] == c], best)["right"]]
     dense_kept = sum(replay(r, max(grid))["kept"] == "other" for r in rows if r["set"] != "cross")

@@ -99,3 +99,33 @@ def test_the_zoomout_keep_rule_is_replayed_and_chosen_on_the_other_classes():
     assert z["loco"]["mesh"]["rule"] == [0.06, 0.0]
     assert z["loco"]["mesh"]["chosen"][0] == pytest.approx((96 + 97) / 2)
     assert z["loco"]["mesh"]["off"][0] == pytest.approx((96 + 92) / 2)
+
+
+def test_the_other_way_replay_keeps_what_the_engine_keeps_and_chooses_t_on_the_other_classes():
+    """other_way.py: below t the other way is made (its seconds count) and kept only by the engine's rule (it disagrees
+    and is more confident); the threshold of each class is chosen on the others."""
+    import other_way
+
+    def row(cls, conf, right, other=None):
+        r = {"set": "x", "key": f"{cls}{conf}{other}", "class": cls,
+             "forward": {"within_0.05": 90.0 if right else 5.0, "right": right, "confidence": conf, "seconds": 10.0}}
+        if other is not None:
+            o_conf, o_right, agreement = other
+            r["other"] = {"within_0.05": 90.0 if o_right else 5.0, "right": o_right, "confidence": o_conf,
+                          "seconds": 10.0, "agreement": agreement}
+        return r
+
+    turned = row("a", 0.8, False, (0.9, True, 0.1))  # silent and wrong; the other reading right and more confident
+    agree = row("b", 0.8, True, (0.9, True, 0.99))  # the same reading both ways: kept as it is
+    weaker = row("b", 0.8, True, (0.75, False, 0.1))  # a less confident rival: never kept
+    sure = row("c", 0.97, True)  # never made the other way
+    assert other_way.replay(turned, 0.85)["kept"] == "other" and other_way.replay(turned, 0.8)["kept"] == "forward"
+    assert other_way.replay(turned, 0.85)["seconds"] == 20.0 and other_way.replay(turned, 0.7)["seconds"] == 10.0
+    assert other_way.replay(agree, 0.9)["kept"] == "forward" and other_way.replay(weaker, 0.9)["kept"] == "forward"
+    t = other_way.tally([turned, agree, weaker, sure], 0.85)
+    assert (t["right"], t["silent"], t["other_kept"]) == (4, 0, 1)
+    assert other_way.tally([turned], 0.0)["silent"] == 1
+    res = other_way.analyse([turned, agree, weaker, sure, row("d", 0.8, False, (0.9, True, 0.1))])
+    # a gains only if another class shows the gain: d does; b and c gain nothing and get the smallest t that helps d
+    assert res["loco"]["a"]["t"] == 0.85 and res["loco"]["a"]["right"] == 1 and res["chosen_on_all"] == 0.85
+    assert res["loco"]["b"]["t"] == 0.85 and res["loco"]["b"]["right"] == 2

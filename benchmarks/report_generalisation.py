@@ -851,17 +851,22 @@ def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
         L.append(f"| {c} | {v['pairs']} | {v['t']:g} | {n['right']} -> {v['right']} | {n['silent']} -> {v['silent']} | "
                  f"{n['right_flagged']} -> {v['right_flagged']} | {n['seconds']:.0f} -> {v['seconds']:.0f} |")
     best = sm["chosen_on_all"]
-    gained = [c for c, v in sm["loco"].items() if v["never"]["right"] < tally(
-        [r for r in rows if r["class"] == c], best)["right"]]
-    dense_kept = sum(replay(r, max(grid))["kept"] == "other" for r in rows if r["set"] != "cross")
+    dense_kept = sum(replay(r, float(shipped))["kept"] == "other" for r in rows if r["set"] != "cross")
+    changed = {}
+    for c, v in sm["loco"].items():
+        mine = [r for r in rows if r["class"] == c]
+        at = tally(mine, float(shipped))
+        if (at["right"], at["silent"]) != (v["never"]["right"], v["never"]["silent"]):
+            changed[c] = v
     L += ["", f"On every class together the same criterion chooses t = {best:g} (shipped: {OTHER_WAY:g}). " + (
           "The other way changes no map of the development and stress pairs at any t (the two readings agree wherever "
-          "it is made); it costs their time only. " if not dense_kept else
-          f"The other way is kept on {dense_kept} development or stress pairs at t = {max(grid):g}. ")
-          + "Its gains are on the two-people pairs" + (
-              ", and there in one direction only: held out, " + ", ".join(
-                  f"*{c}* gets t = {sm['loco'][c]['t']:g} from the other classes" for c in gained)
-              + ", so no other class predicts them: the threshold rests on these pairs alone." if gained else ".")]
+          "it is made); it costs their time only. " if not any(
+              replay(r, max(grid))["kept"] == "other" for r in rows if r["set"] != "cross") else
+          f"At the shipped t it changes {dense_kept} of the development and stress pairs' maps (listed below); "
+          "elsewhere there it costs time only. ")
+          + ("The classes whose maps it changes at the shipped t, held out: " + "; ".join(
+              f"*{c}* gets t = {v['t']:g} from the other classes (right {v['never']['right']} -> {v['right']}, silent "
+              f"{v['never']['silent']} -> {v['silent']})" for c, v in changed.items()) + "." if changed else "")]
     kept = [(r, replay(r, float(shipped))) for r in rows]
     kept = [(r, g) for r, g in kept if g["kept"] == "other"]
     if kept:

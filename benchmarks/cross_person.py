@@ -65,6 +65,17 @@ def landmarks_of(name: str) -> tuple:
     return pid, mirror
 
 
+def landmark_fields(Y, landmarks):
+    """``(n_y, p)``: geodesic distance from every target vertex to each target landmark / sqrt(target area); row
+    ``p2p[px]`` of it holds, for each source landmark's image, its distance to every target landmark."""
+    import numpy as np
+
+    from icskm_core.geodesic import DistanceSolver
+
+    solver = DistanceSolver(Y.V, Y.F)
+    return np.stack([solver.from_vertex(int(j)) for j in landmarks], 1) / np.sqrt(Y.area)
+
+
 def pairs_drawn(n: int, seed: int = 19) -> list[tuple[str, str]]:
     """``n`` seeded pairs, half david -> a SCAPE pose and half the other way."""
     import numpy as np
@@ -96,7 +107,6 @@ def run_one(task: dict) -> dict:
 
     from icskm_core import PRESETS, read_mesh
     from icskm_core.bench import pyfm_zoomout
-    from icskm_core.geodesic import DistanceSolver
     from icskm_core.pipeline import ZOOMOUT_KIND, match
     from landmark_counts import _Candidates
 
@@ -116,8 +126,7 @@ def run_one(task: dict) -> dict:
                       parallel=False, inverse=False, progress=seen)
             p2p = r.p2p_xy
         seconds = time.perf_counter() - t
-        solver = DistanceSolver(Y.V, Y.F)
-        fields = np.stack([solver.from_vertex(int(j)) for j in py], 1) / np.sqrt(Y.area)  # (n_y, 36)
+        fields = landmark_fields(Y, py)  # (n_y, 36)
 
         def landmark_errors(p2p):  # (36, 36): from the image of source landmark i to target landmark j
             return fields[np.asarray(p2p)[px]]

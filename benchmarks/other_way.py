@@ -11,10 +11,9 @@ This script measures, on every pair, what ``Options.other_way`` would do:
 2. if that confidence is below ``CAP`` (the largest threshold replayed),
    the pair is matched the other way (target -> source, the same options),
    and that match's ``p2p_yx`` is the *other* map, source -> target; both
-   are scored by the engine's probes of the source
-   (:func:`~icskm_core.confidence.map_confidence`, the seeds the engine
-   uses) and compared (:func:`~icskm_core.confidence.map_agreement` at the
-   isometry probe's samples), exactly as the engine compares them;
+   are scored by the engine's probes of the source (the seeds the engine
+   uses) and compared with :func:`~icskm_core.pipeline.read_back`, the
+   engine's own function;
 3. both maps are scored against the truth: the protocol's % within 0.05
    on the development and stress pairs; on the two-people pairs
    (``cross_person.py``'s 16, both ways) the share of the 36 named points within 0.05
@@ -73,15 +72,12 @@ def _scorer(task, X, Y):
     """``score(p2p) -> {"within_0.05", "right", ...}`` for the task's kind of truth."""
     import numpy as np
 
-    from icskm_core.geodesic import DistanceSolver
-
     if task["set"] == "cross":
-        from cross_person import RIGHT, landmarks_of
+        from cross_person import RIGHT, landmark_fields, landmarks_of
 
         px, _ = landmarks_of(task["names"][0])
         py, _ = landmarks_of(task["names"][1])
-        solver = DistanceSolver(Y.V, Y.F)
-        fields = np.stack([solver.from_vertex(int(j)) for j in py], 1) / np.sqrt(Y.area)
+        fields = landmark_fields(Y, py)
 
         def score(p2p):
             e = fields[np.asarray(p2p)[px], np.arange(len(px))]
@@ -90,6 +86,7 @@ def _scorer(task, X, Y):
         return score
 
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
+    from icskm_core.geodesic import DistanceSolver
     from icskm_core.io import read_map
 
     truth = np.arange(X.n_vertices) if task["truth"] is None else read_map(task["truth"], X.n_vertices, Y.n_vertices)
@@ -106,9 +103,9 @@ def run_one(task: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
     from icskm_core import PRESETS, read_mesh
-    from icskm_core.confidence import IsometryProbe, map_agreement, map_confidence
+    from icskm_core.confidence import IsometryProbe
     from icskm_core.orientation import OrientationProbe
-    from icskm_core.pipeline import match
+    from icskm_core.pipeline import match, read_back
 
     with threadpool_limits(1):
         X, Y = read_mesh(task["source"]), read_mesh(task["target"])
@@ -124,9 +121,9 @@ def run_one(task: dict) -> dict:
             seconds = time.perf_counter() - t
             iso, probe = IsometryProbe(X, Y, seed=o.seed), OrientationProbe(X, seed=o.seed)  # the engine's probes
             other = r.p2p_yx
-            row["other"] = {**score(other), "confidence": map_confidence(X, Y, other, isometry=iso, orientation=probe).value,
-                            "own_confidence": r.confidence.value, "seconds": seconds,
-                            "agreement": map_agreement(Y, f.p2p_xy, other, iso.samples)}
+            conf, agreement = read_back(X, Y, f.p2p_xy, other, iso, probe)
+            row["other"] = {**score(other), "confidence": conf.value, "own_confidence": r.confidence.value,
+                            "seconds": seconds, "agreement": agreement}
     return row
 
 

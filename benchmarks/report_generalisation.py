@@ -859,9 +859,8 @@ def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
         if (at["right"], at["silent"]) != (v["never"]["right"], v["never"]["silent"]):
             changed[c] = v
     L += ["", f"On every class together the same criterion chooses t = {best:g} (shipped: {OTHER_WAY:g}). " + (
-          "The other way changes no map of the development and stress pairs at any t (the two readings agree wherever "
-          "it is made); it costs their time only. " if not any(
-              replay(r, max(grid))["kept"] == "other" for r in rows if r["set"] != "cross") else
+          "At the shipped t the other way changes no map of the development and stress pairs (the two readings agree "
+          "wherever it is made); it costs their time only. " if not dense_kept else
           f"At the shipped t it changes {dense_kept} of the development and stress pairs' maps (listed below); "
           "elsewhere there it costs time only. ")
           + ("The classes whose maps it changes at the shipped t, held out: " + "; ".join(

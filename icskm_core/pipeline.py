@@ -28,7 +28,8 @@ from .zoomout import zoomout_iter
 log = logging.getLogger(__name__)
 
 __all__ = ["Phase", "SpectrumReady", "AnchorsReady", "InitDone", "RunStarted", "RunScored", "RunSelected", "MapsReady",
-           "PolishStep", "OtherWayStep", "OtherWayDone", "ConfidenceReady", "MatchResult", "match_iter", "match", "run_rank_key", "keep_run", "RIVALS"]
+           "PolishStep", "OtherWayStep", "OtherWayDone", "ConfidenceReady", "MatchResult", "match_iter", "match",
+           "run_rank_key", "keep_run", "read_back", "other_way_wins", "RIVALS"]
 
 
 @dataclass(frozen=True)
@@ -579,10 +580,9 @@ class _Matcher:
                 conf = with_agreement(conf, agreement)
         seconds = time.perf_counter() - t
         maps, conf = yield from self.other_way(maps, conf)
-        t = time.perf_counter() - seconds
         if conf.low:
             log.info("%s", conf.line())  # front ends show it (the CLI's last line, the studio's status)
-        yield ConfidenceReady("confidence", conf.line(), time.perf_counter() - t, confidence=conf)
+        yield ConfidenceReady("confidence", conf.line(), seconds, confidence=conf)
 
     def other_way(self, maps, conf):
         """``Options.other_way``: an automatic map below :data:`~icskm_core.confidence.OTHER_WAY` is checked
@@ -606,8 +606,7 @@ class _Matcher:
                 yield OtherWayStep("other way", f"iteration {ev.iteration}/{ev.n_iterations} k={ev.k}",
                                    ev.timings["total"], iteration=ev.iteration, n_iterations=ev.n_iterations)
         p_yx, p_xy = back.maps  # that match's source is this one's target
-        other = map_confidence(self.mesh_x, self.mesh_y, p_xy, isometry=self.isometry(), orientation=self.probe)
-        agreement = map_agreement(self.mesh_y, maps.xy, p_xy, self.isometry().samples)
+        other, agreement = read_back(self.mesh_x, self.mesh_y, maps.xy, p_xy, self.isometry(), self.probe)
         kept = other_way_wins(conf.value, other.value, agreement)
         log.info("the other way: confidence %.2f against %.2f, agreement %.2f: %s kept", other.value, conf.value,
                  agreement, "that map" if kept else "this one")
@@ -703,6 +702,13 @@ def zoomout_wins(conf_zoomout: float, conf_run: float, desc_zoomout: float, desc
     confidence higher by ``margin`` or more, descriptor distance at most ``1 + slack`` times the run's.  The
     benchmark replays it for other margins and slacks (``benchmarks/landmark_counts.py``)."""
     return conf_zoomout >= conf_run + margin and desc_zoomout <= (1 + slack) * desc_run
+
+
+def read_back(mesh_x, mesh_y, this_xy, other_xy, isometry: IsometryProbe, orientation) -> tuple[Confidence, float]:
+    """The map made the other way, read back as ``other_xy`` (source -> target), as :meth:`_Matcher.other_way` scores
+    it: its confidence by this side's probes, and its agreement with ``this_xy`` at the isometry probe's samples."""
+    conf = map_confidence(mesh_x, mesh_y, other_xy, isometry=isometry, orientation=orientation)
+    return conf, map_agreement(mesh_y, this_xy, other_xy, isometry.samples)
 
 
 def other_way_wins(conf_this: float, conf_other: float, agreement: float) -> bool:
@@ -833,7 +839,8 @@ def match(mesh_x, mesh_y, options: Options = Options(), *, progress=None, invers
             elif isinstance(ev, OtherWayDone):
                 info["other_way"] = {"confidence": ev.confidence.value, "agreement": ev.agreement, "kept": ev.kept}
             elif ev.name in ("zoomout", "other way"):
-                timings[ev.name.replace(" ", "_")] = timings.get(ev.name.replace(" ", "_"), 0.0) + ev.seconds
+                key = ev.name.replace(" ", "_")
+                timings[key] = timings.get(key, 0.0) + ev.seconds
             elif isinstance(ev, PolishStep):
                 timings[ev.name] = timings.get(ev.name, 0.0) + ev.seconds  # "polish", or "refine" (a candidate)
             if isinstance(ev, (SpectrumReady, AnchorsReady)) or ev.name == "init":

@@ -81,7 +81,7 @@ def _add_algorithm_args(p):
                    help="runs of the iterations with seeds seed, seed+1, ...; the smoothest map is kept (default 1)")
     g.add_argument("--polish", type=_nonneg_int, help="iterations of bijective refinement of the final maps (0: none)")
     g.add_argument("--seed", type=int, help="random seed (default 0)")
-    g.add_argument("--no-cache", action="store_true", help="do not read or write the eigenpair cache")
+    g.add_argument("--no-cache", action="store_true", help="do not read or write the cache (eigenpairs, the confidence's distance fields)")
 
 
 def _options_from_args(a):
@@ -389,11 +389,13 @@ def _cmd_cache(a) -> int:
 
     if a.action == "clear":
         n = cache.clear()
-        print(f"removed {n} cached spectra from {cache.cache_dir()}")
+        print(f"removed {n} cached files (spectra, distance fields) from {cache.cache_dir()}")
     else:
         d = cache.cache_dir()
         files = list(d.glob("*.npz")) if d.exists() else []
-        print(f"{d}: {len(files)} spectra, {sum(f.stat().st_size for f in files) / 2**20:.1f} MiB")
+        fields = sum(f.name.startswith("fields-") for f in files)
+        print(f"{d}: {len(files) - fields} spectra, {fields} distance fields, "
+              f"{sum(f.stat().st_size for f in files) / 2**20:.1f} MiB")
     return 0
 
 

@@ -116,16 +116,18 @@ class IsometryProbe:
     sample vertex x) with ``|d_X(s, x) - d_Y(f(s), f(x))| < KEPT + STRETCH d``
     (``d`` the mean of the two distances).  Solving on the target costs
     ``n_sources`` heat-method solves per map (fewer when images repeat).
+    ``cache``: the source side's distance fields from the on-disk cache
+    (written there when missing), as the spectra are.
     """
 
-    def __init__(self, mesh_x, mesh_y, *, n_sources: int = 16, n_samples: int = 2000, seed: int = 0):
+    def __init__(self, mesh_x, mesh_y, *, n_sources: int = 16, n_samples: int = 2000, seed: int = 0,
+                 cache: bool = False):
         from .geodesic import DistanceSolver, farthest_point_sampling
 
         rng = np.random.default_rng(seed)
         self.sources = farthest_point_sampling(np.asarray(mesh_x.V), n_sources, start=int(rng.integers(mesh_x.n_vertices)))
         self.samples = np.sort(rng.choice(mesh_x.n_vertices, size=min(n_samples, mesh_x.n_vertices), replace=False))
-        sx = DistanceSolver(mesh_x.V, mesh_x.F)
-        self._Dx = np.stack([sx.from_vertex(int(s))[self.samples] for s in self.sources]) / np.sqrt(mesh_x.area)
+        self._Dx = _source_fields(mesh_x, self.sources, self.samples, cache) / np.sqrt(mesh_x.area)
         self._solver_y = DistanceSolver(mesh_y.V, mesh_y.F)
         self._scale_y = np.sqrt(mesh_y.area)
         self.rows = np.unique(np.concatenate([self.sources, self.samples]))
@@ -152,6 +154,36 @@ class IsometryProbe:
             dy, dx = self._cache_y[y][img_x], self._Dx[r]
             kept += int(np.count_nonzero(np.abs(dy - dx) < KEPT + stretch * 0.5 * (dx + dy)))
         return kept / self._Dx.size
+
+
+#: bump when the source fields' recipe changes, to invalidate the cached ones
+FIELDS_VERSION = 1
+
+
+def _source_fields(mesh, sources: np.ndarray, samples: np.ndarray, cache: bool) -> np.ndarray:
+    """Heat-method distances from each of ``sources`` to ``samples`` on ``mesh`` (mesh units),
+    (len(sources), len(samples)); read from and written to the on-disk cache when ``cache``
+    (:mod:`icskm_core.cache`): a mesh matched again costs no solver and no solves on its side."""
+    import hashlib
+    from importlib.metadata import version
+
+    from . import cache as _cache
+    from .geodesic import DistanceSolver
+
+    key = None
+    if cache:
+        h = hashlib.sha256(f"{mesh.fingerprint}|isometry|v={FIELDS_VERSION}|pp3d={version('potpourri3d')}".encode())
+        h.update(np.asarray(sources, np.int64).tobytes())
+        h.update(np.asarray(samples, np.int64).tobytes())
+        key = "fields-" + h.hexdigest()[:40]
+        hit = _cache.load_arrays(key, ("D",))
+        if hit is not None and hit["D"].shape == (len(sources), len(samples)):
+            return hit["D"]
+    solver = DistanceSolver(mesh.V, mesh.F)
+    D = np.stack([solver.from_vertex(int(s))[samples] for s in sources])
+    if key is not None:
+        _cache.store_arrays(key, D=D)
+    return D
 
 
 def map_confidence(mesh_x, mesh_y, p2p_xy: np.ndarray, *, isometry: IsometryProbe | None = None,

@@ -314,19 +314,30 @@ def map_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, rows: np.nda
     return anchors.pin_xy(p2p, rows) if anchors is not None and rows_y is None else p2p
 
 
+def _embedded(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, anchors) -> tuple[np.ndarray, np.ndarray]:
+    """The two sides of a dense search under ``C``: ``Phi_x`` and ``Phi_y @ C`` (with the landmark features)."""
+    k = C.shape[0]
+    X, Z = Phi_x[:, :k], Phi_y[:, :k] @ C
+    return anchors.augment(X, Z, k) if anchors is not None else (X, Z)
+
+
 def maps_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, *, method: str = "exact",
                 anchors=None) -> tuple[np.ndarray, np.ndarray]:
     """Both maps from one C: ``p2p_xy`` (n_x,) and ``p2p_yx`` (n_y,); with
     ``anchors``, searched with the landmark features and pinned at the landmarks."""
-    k = C.shape[0]
-    X, Z = Phi_x[:, :k], Phi_y[:, :k] @ C
-    if anchors is not None:
-        X, Z = anchors.augment(X, Z, k)
+    X, Z = _embedded(C, Phi_x, Phi_y, anchors)
     if method == "ivf":
         maps = nearest_ivf(X, Z), nearest_ivf(Z, X)
     else:
         maps = nearest_both(X, Z)
     return anchors.pin(*maps) if anchors is not None else maps
+
+
+def map_yx_from_C(C: np.ndarray, Phi_x: np.ndarray, Phi_y: np.ndarray, *, anchors=None) -> np.ndarray:
+    """``p2p_yx`` alone, searched as :func:`maps_from_C` searches it with ``method="ivf"``."""
+    X, Z = _embedded(C, Phi_x, Phi_y, anchors)
+    p2p = nearest_ivf(Z, X)
+    return anchors.pin_yx(p2p) if anchors is not None else p2p
 
 
 # ---------------------------------------------------------------- orientation
@@ -400,8 +411,11 @@ class IterationState:
         return p
 
     def maps(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(p2p_xy, p2p_yx)`` from this iteration's C (one pass)."""
+        """``(p2p_xy, p2p_yx)`` from this iteration's C (one pass; with the inverted file, a ``p2p_xy``
+        already computed is reused: its search is the one :func:`maps_from_C` would make)."""
         pr = self._problem
+        if pr.dense_nn == "ivf" and "p2p_xy" in self.__dict__:
+            return self.p2p_xy.copy(), map_yx_from_C(self.C, pr.Phi_x, pr.Phi_y, anchors=pr.anchors)
         return maps_from_C(self.C, pr.Phi_x, pr.Phi_y, method=pr.dense_nn, anchors=pr.anchors)
 
 

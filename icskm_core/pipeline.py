@@ -268,6 +268,7 @@ class _Matcher:
 
     # ---------------------------------------------------------------- preparation
     def spectra(self, spectra, cache, parallel):
+        self.cache = cache  # the spectra's on-disk cache keeps the isometry probe's source fields too
         o, mesh_x, mesh_y = self.options, self.mesh_x, self.mesh_y
         if spectra is None:
             sx, sy = compute_spectra([mesh_x, mesh_y], o.k, cache=cache, parallel=parallel)
@@ -295,7 +296,7 @@ class _Matcher:
                 log.info("%s", msg)  # in the result and the phase; the front ends show them
             yield AnchorsReady("anchors", f"{len(lm)} landmarks, {int(check.suspect.sum())} inconsistent",
                                time.perf_counter() - t, anchors=self.anchors, check=check)
-        self.isometry = _Lazy(lambda: IsometryProbe(self.mesh_x, self.mesh_y, seed=o.seed))
+        self.isometry = _Lazy(lambda: IsometryProbe(self.mesh_x, self.mesh_y, seed=o.seed, cache=self.cache))
         self.descriptors = _Lazy(lambda: (wks(self.sx.evals, self.sx.evecs), wks(self.sy.evals, self.sy.evecs)))
         # the source vertices the runs are compared at (descriptors, agreement); the same draw as the benchmark's
         self.compare_rows = compare_rows(self.mesh_x.n_vertices, o.seed)

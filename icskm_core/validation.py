@@ -92,6 +92,20 @@ def check_vertices_faces(V, F, path=None) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(V), np.ascontiguousarray(F)
 
 
+def _row_keys(R: np.ndarray, n: int) -> np.ndarray:
+    """One int64 per row of the non-negative ``R`` (entries < ``n``), ordered as the rows are
+    lexicographically: ``np.unique`` of the keys finds what ``np.unique(R, axis=0)`` finds (the same
+    first occurrences, the same counts) without sorting rows as records (10 to 20 times slower).
+    The rows themselves when the keys would overflow."""
+    R = np.asarray(R, np.int64)
+    if R.ndim != 2 or R.shape[1] == 0 or float(n) ** R.shape[1] >= 2.0**63:
+        return R
+    key = np.zeros(len(R), np.int64)
+    for c in range(R.shape[1]):
+        key = key * n + R[:, c]
+    return key
+
+
 def face_defects(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-face defects: ``(degenerate, duplicate, doubled_area)``, each (m,).
 
@@ -105,7 +119,7 @@ def face_defects(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     scale = max(float(np.ptp(V, axis=0).max()), 1e-300)
     repeated = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2])
     degenerate = repeated | (dbl_area <= 1e-14 * scale * scale)
-    _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+    _, first = np.unique(_row_keys(np.sort(F, axis=1), V.shape[0]), axis=0, return_index=True)
     duplicate = np.ones(len(F), bool)
     duplicate[first] = False
     return degenerate, duplicate, dbl_area
@@ -144,7 +158,7 @@ def inspect_topology(V: np.ndarray, F: np.ndarray) -> MeshReport:
         rep.warnings.append(f"{rep.n_duplicate_faces} faces are duplicates of other faces")
 
     edges = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
-    _, ecount = np.unique(edges, axis=0, return_counts=True)
+    _, ecount = np.unique(_row_keys(edges, n), axis=0, return_counts=True)
     rep.n_nonmanifold_edges = int((ecount > 2).sum())
     rep.n_boundary_edges = int((ecount == 1).sum())
     if rep.n_nonmanifold_edges:

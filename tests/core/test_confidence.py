@@ -262,3 +262,24 @@ def test_an_unsure_automatic_map_is_checked_the_other_way(demo, monkeypatch):
     mirrored_landmarks = np.stack([lm[:, 0], mirror[lm[:, 0]]], 1)  # a landmark start that reads as unsure
     _, other = run(replace(o, landmark_zoomout=False), X, landmarks=mirrored_landmarks, init="landmarks")
     assert not other
+
+
+def test_the_isometry_probe_reads_its_source_fields_from_the_cache(demo, monkeypatch):
+    """A mesh matched again costs no solver on its side: the source fields come from the on-disk cache,
+    equal to the ones solved, and the probe scores maps as before."""
+    import icskm_core.geodesic as G
+    from icskm_core import cache
+
+    X, Y, iso, _ = demo
+    cache.clear()
+    first = IsometryProbe(X, Y, cache=True)
+    built = []
+    real = G.DistanceSolver
+    monkeypatch.setattr(G, "DistanceSolver", lambda V, F, *a, **kw: built.append(len(V)) or real(V, F, *a, **kw))
+    again = IsometryProbe(X, Y, cache=True)
+    assert built == [Y.n_vertices]  # the target's solver only
+    np.testing.assert_array_equal(again._Dx, iso._Dx)
+    np.testing.assert_array_equal(first._Dx, iso._Dx)
+    p2p = np.roll(np.arange(X.n_vertices), 7)
+    assert again.kept(p2p) == iso.kept(p2p)
+    assert sum(f.name.startswith("fields-") for f in cache.cache_dir().glob("*.npz")) == 1

@@ -187,3 +187,23 @@ def test_area_sampling_draws_by_vertex_area(blob):
         next(iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, p0, replace(o, sampling="area")))
     with pytest.raises(ValueError, match="sampling"):
         Options(sampling="poisson")
+
+
+def test_both_maps_of_a_state_reuse_the_dense_map_already_searched(sphere_pair, monkeypatch):
+    """With the inverted file, ``maps()`` after ``p2p_xy`` searches the way back only, and gives what one
+    pass over both ways gives."""
+    import icskm_core.icskm as ic
+
+    X, Y, sx, sy = sphere_pair
+    o = Options(k=20, iters=3, samples=200, k_start=10, dense_nn="ivf")
+    *_, last = iterate(sx.evecs, sy.evecs, sx.evals, sy.evals, np.arange(X.n_vertices), o)
+    want = ic.maps_from_C(last.C, sx.evecs, sy.evecs, method="ivf")
+    xy = last.p2p_xy
+    searched = []
+    real = ic.nearest_ivf
+    monkeypatch.setattr(ic, "nearest_ivf", lambda Q, P, **kw: searched.append(len(Q)) or real(Q, P, **kw))
+    got = last.maps()
+    assert searched == [Y.n_vertices]  # the way back, not the way there again
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
+    assert got[0] is not xy and got[0].flags.writeable  # the caller's to change, as before

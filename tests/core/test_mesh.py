@@ -134,3 +134,20 @@ def test_fast_off_path_agrees_with_the_line_parser_and_steps_aside_for_odd_layou
     p.write_text(bad)
     with pytest.raises(MeshError, match="vertex 2"):
         M.read_mesh(p)
+
+
+def test_row_keys_find_what_unique_rows_find():
+    """The topology checks count faces and edges through one int64 key per row: the same first
+    occurrences and counts as ``np.unique(rows, axis=0)``, and the rows themselves where keys would overflow."""
+    from icskm_core.validation import _row_keys
+
+    rng = np.random.default_rng(0)
+    for n, width in ((4, 3), (60, 2), (100_000, 3)):
+        R = rng.integers(0, n, size=(5000, width))
+        R = np.vstack([R, R[rng.integers(0, len(R), 800)]])  # repeated rows
+        want = np.unique(R, axis=0, return_index=True, return_counts=True)
+        got = np.unique(_row_keys(R, n), axis=0, return_index=True, return_counts=True)
+        np.testing.assert_array_equal(got[1], want[1])
+        np.testing.assert_array_equal(got[2], want[2])
+    big = np.array([[3, 1, 2], [3, 1, 2]])
+    np.testing.assert_array_equal(_row_keys(big, 2**22), big)  # (2^22)^3 > 2^63: no key

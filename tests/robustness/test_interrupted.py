@@ -66,7 +66,8 @@ def test_kill_a_running_match(tmp_path):
 
         for f in (tmp_path / "cache").glob("*.npz"):
             with np.load(f) as z:
-                assert str(z["checksum"]) == _checksum(z["evals"], z["evecs"], z["mass"])
+                checked = (z["D"],) if f.name.startswith("fields-") else (z["evals"], z["evecs"], z["mass"])
+                assert str(z["checksum"]) == _checksum(*checked)
     r = subprocess.run([sys.executable, "-m", "icskm_core.cli", "match", str(tmp_path / "a.off"), str(tmp_path / "a.off"),
                         "-o", str(out), "--k", "60", "--iters", "3", "-q"], env=env, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

@@ -162,8 +162,18 @@ def farthest_point_sampling(V: np.ndarray, n: int, *, start: int = 0, F: np.ndar
     idx[0] = start
     solver = DistanceSolver(V, F) if F is not None else None
     dist = np.full(len(V), np.inf)
+    # np.linalg.norm(V - p, axis=1) summed column by column (a reduction over rows of three is slow):
+    # the same three squares added in the same order, so the same distances
+    cols = np.ascontiguousarray(V.T)
     for i in range(1, n):
-        d = solver.from_vertex(idx[i - 1]) if solver else np.linalg.norm(V - V[idx[i - 1]], axis=1)
+        if solver:
+            d = solver.from_vertex(idx[i - 1])
+        else:
+            p = V[idx[i - 1]]
+            d = np.square(cols[0] - p[0])
+            for c in range(1, len(p)):
+                d += np.square(cols[c] - p[c])
+            d = np.sqrt(d)
         np.minimum(dist, d, out=dist)
         idx[i] = int(np.argmax(dist))
     return idx

@@ -64,7 +64,8 @@ class OrientationProbe:
         tree = cKDTree(Vx[ok])
         nbrs = []
         for c, nb in zip(centres, tree.query_ball_point(Vx[centres], radius)):
-            nb = np.asarray([j for j in ok[nb] if j != c], np.int64)
+            nb = ok[nb]
+            nb = nb[nb != c].astype(np.int64)
             if len(nb) > per_centre:
                 nb = rng.choice(nb, per_centre, replace=False)
             nbrs.append(nb)

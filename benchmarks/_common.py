@@ -39,7 +39,7 @@ def peak_rss_gb(children: bool = False) -> float:
     return r.ru_maxrss / 2**20  # kB on Linux
 
 
-def timed_command(argv: list[str], env=None) -> dict:
+def timed_command(argv: list[str], env=None, cwd=None) -> dict:
     """Run a command: wall seconds and peak memory of its whole process tree.
 
     Memory is sampled every 20 ms (psutil) as the sum of the resident sets of
@@ -49,7 +49,7 @@ def timed_command(argv: list[str], env=None) -> dict:
     import psutil
 
     t0 = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=cwd)
     root = psutil.Process(proc.pid)
     peak = 0
     stop = threading.Event()

@@ -53,12 +53,20 @@ def main() -> None:
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-f", str(trees[r]), sha],
                                capture_output=True, check=True)
 
+            def env(r):
+                return dict(os.environ, PYTHONPATH=str(trees[r]), ICSKM_CACHE_DIR=str(Path(tmp) / f"cache-{r}"))
+
+            for r in revs:  # `python -m` puts the working folder first on the path: run in the revision's own
+                where = subprocess.run([sys.executable, "-c", "import icskm_core; print(icskm_core.__file__)"],
+                                       env=env(r), cwd=trees[r], capture_output=True, text=True, check=True).stdout
+                if not Path(where.strip()).resolve().is_relative_to(trees[r].resolve()):
+                    raise SystemExit(f"{r}: icskm_core is imported from {where.strip()}, not from its worktree")
+
             def command(r):
-                env = dict(os.environ, PYTHONPATH=str(trees[r]), ICSKM_CACHE_DIR=str(Path(tmp) / f"cache-{r}"))
                 argv = [sys.executable, "-m", "icskm_core.cli", "match", str(d / "david0.off"), str(d / "david12.off"),
                         "-o", str(Path(tmp) / f"{r}.map"), "-q"]
                 cpu = _cpu_children()
-                res = timed_command(argv, env=env)
+                res = timed_command(argv, env=env(r), cwd=trees[r])
                 if res["returncode"] != 0:
                     raise SystemExit(f"{r}: icskm match failed:\n" + "\n".join(res["stderr_tail"]))
                 return {"wall_s": round(res["wall_s"], 2), "cpu_s": round(_cpu_children() - cpu, 2),

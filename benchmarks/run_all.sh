@@ -35,6 +35,7 @@ $ICSKM bench "$DATA/tosca" --pairs $SUB --init landmarks:5 --method pyfm-zoomout
 $PY benchmarks/drift_from_truth.py "$OUT"
 $PY benchmarks/symmetry_tosca.py "$OUT"
 $PY benchmarks/speed_david.py "$OUT"
+$PY benchmarks/speed_ab.py "$OUT" --revs 03d4dc4,HEAD --reps 6   # the speed bar as a ratio to the code it was set with
 xvfb-run -a $PY benchmarks/studio_latency.py "$OUT"
 xvfb-run -a -s "-screen 0 1920x1080x24" $PY benchmarks/studio_fluidity.py "$OUT"
 $PY benchmarks/nn_recall.py > "$OUT/nn_recall.txt"
@@ -47,6 +48,7 @@ $PY benchmarks/confidence_calibration.py "$OUT"
 $PY benchmarks/confidence_calibration.py "$OUT" --set max_runs=3
 $PY benchmarks/effort_policy.py "$OUT"
 $PY benchmarks/truth_isometry.py --json "$OUT/truth_isometry.json"
+$PY benchmarks/truth_isometry.py --pairs "$DATA/tosca/pairs.txt" --json "$OUT/truth_isometry_all.json"
 $PY benchmarks/landmark_counts.py "$OUT" --weights 0,1 --widths 0.05 --pyfm
 $PY benchmarks/landmark_counts.py "$OUT" --data scape --pairs benchmarks/pairs_scape_subset.txt --weights 1 --widths 0.05 --pyfm
 # stop 18: 5 landmarks on every pair (TOSCA's 45, SCAPE's 10 and the 30 extra), both candidates of a landmark start scored

@@ -8,9 +8,11 @@ compared between source and target: ``|d_X - d_Y|`` in sqrt(area) units
 distances under 0.05 count as 0.05).  A method that trusts distances or
 kernels (ICSKM, landmark trilateration, the isometry part of the
 confidence) is pulled away from the truth where the truth itself changes
-them by about the protocol's 0.05.
+them by about the protocol's 0.05.  The last column is the truth scored by the
+confidence's own distance part (:class:`~icskm_core.confidence.IsometryProbe`):
+what a right map of the pair can score there.
 
-Usage: python benchmarks/truth_isometry.py [--pairs FILE] [--json OUT]
+Usage: python benchmarks/truth_isometry.py [--pairs FILE] [--json OUT]  (every TOSCA pair: --pairs ../shared/data/tosca/pairs.txt)
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ def measure(source: str, target: str, root: Path, n: int = 20) -> dict:
 
     from icskm_core import read_mesh
     from icskm_core.anchors import landmark_anchors
+    from icskm_core.confidence import IsometryProbe
     from icskm_core.evaluate import ProtocolSamples
 
     X, Y = read_mesh(root / f"{source}.off"), read_mesh(root / f"{target}.off")
@@ -39,8 +42,10 @@ def measure(source: str, target: str, root: Path, n: int = 20) -> dict:
     dx, dy = a.D_x[pts], a.D_y[pts]
     diff = np.abs(dx - dy)
     rel = diff / np.maximum(0.5 * (dx + dy), 0.05)
+    # the truth read by the confidence's own distance part: what a right map of this pair can score there
+    kept = IsometryProbe(X, Y).kept(np.arange(X.n_vertices))
     return {"source": source, "target": target, "median": float(np.median(diff)), "p90": float(np.percentile(diff, 90)),
-            "relative_median": float(np.median(rel))}
+            "relative_median": float(np.median(rel)), "truth_isometry": float(kept)}
 
 
 def main() -> None:
@@ -52,10 +57,11 @@ def main() -> None:
     root = data_dir() / "tosca" / "meshes"
     pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     rows = [measure(s, t, root) for s, t in pairs]
-    print("| pair | median abs(d_X - d_Y) | 90th percentile | median relative |")
-    print("|---|---|---|---|")
+    print("| pair | median abs(d_X - d_Y) | 90th percentile | median relative | the truth's isometry part |")
+    print("|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['source']} -> {r['target']} | {r['median']:.3f} | {r['p90']:.3f} | {100 * r['relative_median']:.1f} % |")
+        print(f"| {r['source']} -> {r['target']} | {r['median']:.3f} | {r['p90']:.3f} | {100 * r['relative_median']:.1f} % "
+              f"| {r['truth_isometry']:.2f} |")
     if a.json:
         Path(a.json).write_text(json.dumps(rows, indent=1))
 

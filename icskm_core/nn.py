@@ -77,6 +77,22 @@ def nearest_both(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return nn_xy, nn_yx
 
 
+def _smallest(D: np.ndarray, n: int) -> np.ndarray:
+    """Per row of ``D``, the columns of its ``n`` smallest entries: the set ``np.argpartition(D, n - 1)[:, :n]``
+    gives, in column order.  ``np.partition`` finds each row's n-th smallest value about 4 times faster than
+    ``np.argpartition`` finds the columns; where exactly ``n`` entries are at or below it they are that set,
+    and the rows with ties there (or NaNs) are left to ``np.argpartition`` itself."""
+    kth = np.partition(D, n - 1, axis=1)[:, n - 1 : n]
+    below = D <= kth
+    clean = np.count_nonzero(below, axis=1) == n
+    if clean.all():  # the usual case (a flat search is several times faster than a 2-D one)
+        return (np.flatnonzero(below) % D.shape[1]).reshape(-1, n)  # row-major: each row's columns in order
+    out = np.empty((D.shape[0], n), np.int64)
+    out[clean] = (np.flatnonzero(below[clean]) % D.shape[1]).reshape(-1, n)
+    out[~clean] = np.argpartition(D[~clean], n - 1, axis=1)[:, :n]
+    return out
+
+
 def nearest_ivf(queries: np.ndarray, points: np.ndarray, *, n_lists: int | None = None, n_probe: int = 12,
                 seed: int = 0) -> np.ndarray:
     """Nearest row of ``points`` for each query, searching an inverted file.
@@ -113,7 +129,7 @@ def nearest_ivf(queries: np.ndarray, points: np.ndarray, *, n_lists: int | None 
     for a in range(0, Q.shape[0], rows):
         D = Q[a : a + rows] @ centres_t
         D += cc[None, :]
-        probes[a : a + rows] = np.argpartition(D, n_probe - 1, axis=1)[:, :n_probe]
+        probes[a : a + rows] = _smallest(D, n_probe)
     best = np.full(Q.shape[0], np.inf, np.float32)
     out = np.zeros(Q.shape[0], np.int64)
     # queries grouped by probed cell: one small exact GEMM per cell

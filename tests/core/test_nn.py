@@ -35,3 +35,22 @@ def test_inverted_file_search_on_a_surface_like_embedding():
     assert np.all(d(approx) <= d(exact) * 1.5 + 1e-9)
     # small inputs fall back to the exact search
     np.testing.assert_array_equal(nearest_ivf(Q[:50], P[:100]), nearest(Q[:50], P[:100]))
+
+
+def test_the_probed_cells_are_the_set_argpartition_gives_ties_and_nans_included():
+    """The inverted file's cells per query come from the n-th smallest value (np.partition) where no tie
+    sits there, from np.argpartition where one does: the same set either way, so the same neighbours."""
+    from icskm_core.nn import _smallest
+
+    rng = np.random.default_rng(1)
+    for trial in range(12):
+        D = rng.standard_normal((300, 61)).astype(np.float32)
+        if trial % 3 == 1:
+            D = np.round(D, 1)  # many ties, at the n-th value too
+        if trial % 3 == 2:
+            D[rng.random(D.shape) < 0.02] = np.nan
+        for n in (1, 4, 12, 60):
+            got = _smallest(D, n)
+            assert got.shape == (300, n)
+            np.testing.assert_array_equal(np.sort(got, axis=1),
+                                          np.sort(np.argpartition(D, n - 1, axis=1)[:, :n], axis=1))

@@ -89,8 +89,8 @@ def main() -> None:
     res = {"machine": machine(), "command": "icskm match david0 david12 -o MAP -q (eigenpairs cached)",
            "reps": a.reps, "revisions": []}
     for r, sha in zip(revs, shas):
-        wall = statistics.median(x["wall_s"] for x in runs[r])
-        cpu = statistics.median(x["cpu_s"] for x in runs[r])
+        wall = round(statistics.median(x["wall_s"] for x in runs[r]), 2)
+        cpu = round(statistics.median(x["cpu_s"] for x in runs[r]), 2)
         res["revisions"].append({"rev": r, "sha": sha, "median_wall_s": wall, "median_cpu_s": cpu,
                                  "ratio_to_first": round(wall / first, 3), "same_map_as_first": same[r], "runs": runs[r]})
         print(f"{r} ({sha[:8]}): median {wall:.1f} s wall ({cpu:.1f} s CPU), x{wall / first:.2f} of {revs[0]}"

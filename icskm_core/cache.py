@@ -24,7 +24,7 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["cache_dir", "spectrum_key", "load_spectrum", "store_spectrum", "load_arrays", "store_arrays", "clear"]
+__all__ = ["cache_dir", "spectrum_key", "fields_key", "load_spectrum", "store_spectrum", "load_arrays", "store_arrays", "clear"]
 
 
 def cache_dir() -> Path:
@@ -39,6 +39,15 @@ def cache_dir() -> Path:
 
 def spectrum_key(fingerprint: str, k: int, version: int) -> str:
     return hashlib.sha256(f"{fingerprint}|k={k}|v={version}".encode()).hexdigest()[:40]
+
+
+def fields_key(fingerprint: str, recipe: str, *index_arrays: np.ndarray) -> str:
+    """The key of a mesh's distance fields: its fingerprint, the recipe (versions) and the vertices they
+    are solved from and read at; the ``fields-`` prefix tells them from spectra (``icskm cache info``)."""
+    h = hashlib.sha256(f"{fingerprint}|{recipe}".encode())
+    for a in index_arrays:
+        h.update(np.asarray(a, np.int64).tobytes())
+    return "fields-" + h.hexdigest()[:40]
 
 
 def _checksum(*arrays) -> str:

@@ -164,7 +164,6 @@ def _source_fields(mesh, sources: np.ndarray, samples: np.ndarray, cache: bool) 
     """Heat-method distances from each of ``sources`` to ``samples`` on ``mesh`` (mesh units),
     (len(sources), len(samples)); read from and written to the on-disk cache when ``cache``
     (:mod:`icskm_core.cache`): a mesh matched again costs no solver and no solves on its side."""
-    import hashlib
     from importlib.metadata import version
 
     from . import cache as _cache
@@ -172,10 +171,8 @@ def _source_fields(mesh, sources: np.ndarray, samples: np.ndarray, cache: bool) 
 
     key = None
     if cache:
-        h = hashlib.sha256(f"{mesh.fingerprint}|isometry|v={FIELDS_VERSION}|pp3d={version('potpourri3d')}".encode())
-        h.update(np.asarray(sources, np.int64).tobytes())
-        h.update(np.asarray(samples, np.int64).tobytes())
-        key = "fields-" + h.hexdigest()[:40]
+        key = _cache.fields_key(mesh.fingerprint, f"isometry|v={FIELDS_VERSION}|pp3d={version('potpourri3d')}",
+                                sources, samples)
         hit = _cache.load_arrays(key, ("D",))
         if hit is not None and hit["D"].shape == (len(sources), len(samples)):
             return hit["D"]

@@ -164,7 +164,7 @@ def farthest_point_sampling(V: np.ndarray, n: int, *, start: int = 0, F: np.ndar
     dist = np.full(len(V), np.inf)
     # np.linalg.norm(V - p, axis=1) summed column by column (a reduction over rows of three is slow):
     # the same three squares added in the same order, so the same distances
-    cols = np.ascontiguousarray(V.T)
+    cols = None if solver else np.ascontiguousarray(V.T)
     for i in range(1, n):
         if solver:
             d = solver.from_vertex(idx[i - 1])

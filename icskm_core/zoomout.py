@@ -8,18 +8,20 @@ while k grows by ``step`` up to ``k``:
 
 with no regulariser and no kernel weights: the map is whatever the spectral
 embedding, grown one band at a time, keeps.  Here both steps run on a fixed
-area-weighted sample of source vertices (the projection a mass-weighted
-Monte-Carlo sum) searched among a fixed sample of target vertices, with the
-landmarks in the sample, in every search (their features) and pinned: each
-step costs one nearest-neighbour search of ``samples`` points, and the dense
-map is searched once at the end.
+set of source vertices searched among a fixed set of target vertices, with
+the landmarks in every search (their features) and pinned.  Up to
+:data:`SAMPLES` vertices a side that set is every vertex, and the
+projection is the exact mass-weighted sum (ZoomOut as published, and as
+pyFM runs it); on larger meshes it is an area-weighted sample (the
+projection a Monte-Carlo sum).  Each step is one nearest-neighbour search
+(the inverted file of :mod:`icskm_core.nn` unless told), and the last step's
+map is the dense map.
 
 Why it is here: on SCAPE mesh001 -> mesh002 from 5 landmarks an arm comes
 out turned about its own axis from ICSKM's iterations, from the landmarks'
 start and from a right map alike (96.3 % within 0.05), where ZoomOut from
 the same start, refined, keeps it (99.5).  On non-isometric cats it does
-worse than ICSKM (cat0 -> cat6 from 10 landmarks: 81.0 against 93.4): it is
-a candidate beside the runs, kept only when at least as confident and as
+worse than ICSKM: it is a candidate beside the runs, kept only when at least as confident and as
 descriptive (:meth:`icskm_core.pipeline._Matcher._zoomout_kept`).  The
 figures are in ``BENCHMARKS.md``.  pyFM has a ZoomOut too, but it is a
 benchmark peer here (its own meshes and spectra), and the loop is a few
@@ -38,9 +40,12 @@ from .icskm import map_from_C
 
 __all__ = ["ZoomOutStep", "zoomout_iter", "zoomout", "SAMPLES", "STEP"]
 
-#: source and target vertices the steps run on (SCAPE mesh001 -> mesh002, 5 landmarks, before the refinement:
-#: 2000 kept the arm turned, 95.9 % within 0.05; 5000: 99.7 %; ad hoc, the one pair tried)
-SAMPLES = 5000
+#: at most this many source and target vertices in the steps: every vertex of a mesh up to that size (TOSCA's
+#: david, 52,565 vertices, included).  A 5000-vertex sample, the size before stop 22, estimates a 200 x 200
+#: projection with a Monte-Carlo error of about sqrt(200 / 5000) = 0.2 of a row and quantises the images to
+#: 5000 target points: horse0 -> horse10 from 5 landmarks, refined, 81.2 / 98.7 % within 0.025 / 0.05
+#: against 98.7 / 99.8 with every vertex (BENCHMARKS.md, *Landmark starts*)
+SAMPLES = 60_000
 #: growth of k per step (ZoomOut's and pyFM's usual step)
 STEP = 5
 
@@ -60,7 +65,8 @@ def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: n
                  step: int = STEP, samples: int = SAMPLES, seed: int = 0, anchors=None,
                  dense_nn: str = "ivf") -> Iterator[ZoomOutStep]:
     """ZoomOut from ``C0`` (k0, k0; the convention of :func:`~icskm_core.icskm.map_from_C`) to ``k``,
-    one :class:`ZoomOutStep` per size; the last carries ``p2p_xy`` (n_x,), searched on every vertex."""
+    one :class:`ZoomOutStep` per size; the last carries ``p2p_xy`` (n_x,), searched on every vertex.
+    ``dense_nn``: the search of every step ({"ivf", "exact"})."""
     k = min(k or Phi_x.shape[1], Phi_x.shape[1], Phi_y.shape[1])
     k0 = min(len(C0), k)
     rng = np.random.default_rng(seed)
@@ -70,9 +76,12 @@ def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: n
     lm_x = lm_y = np.zeros(0, np.int64)
     if anchors is not None:
         lm_x, lm_y = anchors.pairs[:, 0], anchors.pairs[:, 1]
-    S = np.unique(np.concatenate([lm_x, rng.choice(n_x, min(samples, np.count_nonzero(w)), replace=False, p=w / w.sum())]))
-    T = np.unique(np.concatenate([lm_y, rng.choice(n_y, min(samples, n_y), replace=False)]))
-    w_S = w[S] * (w.sum() / w[S].sum())  # a Monte-Carlo estimate of the projection onto the source basis
+    if samples >= np.count_nonzero(w):  # every vertex: the exact projection
+        S = np.union1d(lm_x, np.flatnonzero(w))
+    else:
+        S = np.unique(np.concatenate([lm_x, rng.choice(n_x, samples, replace=False, p=w / w.sum())]))
+    T = np.arange(n_y) if samples >= n_y else np.unique(np.concatenate([lm_y, rng.choice(n_y, samples, replace=False)]))
+    w_S = w[S] * (w.sum() / w[S].sum())  # on a sample, a Monte-Carlo estimate of the projection onto the source basis
     at = np.searchsorted(S, lm_x)  # the landmarks' rows in the sample
     C = np.asarray(C0)[:k0, :k0]
     sizes = list(range(k0, k + 1, step))
@@ -80,7 +89,7 @@ def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: n
         sizes.append(k)
     for size in sizes:
         t = time.perf_counter()
-        p = T[map_from_C(C, Phi_x, Phi_y[T], rows=S, anchors=anchors, rows_y=T)]
+        p = T[map_from_C(C, Phi_x, Phi_y[T], rows=S, method=dense_nn, anchors=anchors, rows_y=T)]
         p[at] = lm_y
         C_yx = Phi_x[S, :size].T @ (w_S[:, None] * Phi_y[p, :size])  # Phi_y[p] ~ Phi_x C_yx
         C = C_yx.T

@@ -39,6 +39,20 @@ def test_zoomout_grows_k_step_by_step_and_mends_a_noisy_start(renumbered):
     assert np.mean(steps[-1].p2p_xy == truth) > 0.95  # measured 1.0
 
 
+def test_zoomout_on_every_vertex_projects_exactly_and_keeps_the_truth(renumbered):
+    """Below SAMPLES vertices every vertex is in the steps: from the truth's C each step's C is the truth's
+    projection (no Monte-Carlo error), and the map stays the truth; a 300-vertex sample does not."""
+    X, Y, truth = renumbered
+    sx, sy = compute_spectra([X, Y], 40, cache=False, parallel=False)
+    C_true = lambda k: pullback_C(sx.evecs[:, :k], sx.mass, sy.evecs[truth, :k]).T  # noqa: E731
+    steps = list(zoomout_iter(sx.evecs, sy.evecs, sx.mass, C_true(10), k=40))
+    for s in steps:
+        np.testing.assert_allclose(s.C, C_true(s.k), atol=1e-8)
+    np.testing.assert_array_equal(steps[-1].p2p_xy, truth)
+    sampled = list(zoomout_iter(sx.evecs, sy.evecs, sx.mass, C_true(10), k=40, samples=300))
+    assert np.abs(sampled[-1].C - C_true(40)).max() > 0.05
+
+
 def test_zoomout_keeps_the_landmarks(renumbered):
     X, Y, truth = renumbered
     sx, sy = compute_spectra([X, Y], 30, cache=False, parallel=False)

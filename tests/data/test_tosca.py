@@ -143,8 +143,8 @@ def test_thorough_from_landmarks_escapes_a_mirrored_landmark_start(data):
 
 def test_zoomout_from_the_landmarks_untwists_an_arm_the_runs_turn(data):
     """SCAPE mesh001 -> mesh002 from 5 random landmarks (benchmarks/landmark_counts.py's draw): the runs turn an
-    arm about its own axis (96.3 % within 0.05, confidence 0.92); ZoomOut from the landmarks' start keeps it
-    (99.5, confidence 0.98) and, as descriptive (0.252 against 0.249), is kept."""
+    arm about its own axis (96.3 % within 0.05, confidence 0.92); ZoomOut from the landmarks' start on every vertex
+    keeps it (99.9, confidence 0.99) and, as descriptive (0.241 against 0.249), is kept."""
     import hashlib
 
     from icskm_core.pipeline import ZOOMOUT_KIND

@@ -164,8 +164,9 @@ def loco(rows: list[dict]) -> dict:
 
 
 #: the keep rule of a landmark start's ZoomOut candidate, replayed: kept when its confidence is higher by MARGIN or
-#: more and its descriptor distance at most (1 + SLACK) x the run's (inf margin: never kept; inf slack: no test)
-MARGINS = (0.0, 0.02, 0.04, 0.06, 0.08, float("inf"))
+#: more (a negative margin: lower by at most -MARGIN) and its descriptor distance at most (1 + SLACK) x the run's
+#: (inf margin: never kept; inf slack: no test)
+MARGINS = (-0.04, -0.02, -0.01, 0.0, 0.02, 0.04, 0.06, 0.08, float("inf"))
 SLACKS = (0.0, 0.02, 0.05, 0.1, 0.2, float("inf"))
 
 
@@ -177,11 +178,16 @@ def zoomout_kept(c: dict, margin: float, slack: float) -> bool:
     return zoomout_wins(z["confidence"], r["confidence"], z["descriptor_distance"], r["descriptor_distance"], margin, slack)
 
 
-def zoomout_rules(rows: list[dict]) -> dict:
+#: how a rule is scored on a set of cells: ``both``, the mean of % within 0.025 and within 0.05 (then 0.05): the
+#: issue's bars are at both thresholds (stop 22 on); ``0.05``, % within 0.05, then 0.025 (stops 18 to 21)
+CRITERIA = ("both", "0.05")
+
+
+def zoomout_rules(rows: list[dict], by: str = "both") -> dict:
     """The keep rule replayed for every (margin, slack) of :data:`MARGINS` x :data:`SLACKS` on the rows that
     scored both candidates against the truth, and chosen leave one class out: each class scored with the rule best
-    on the *other* classes (mean % within 0.05, then 0.025; ties to the rule that keeps the candidate least:
-    the larger margin, then the smaller slack)."""
+    on the *other* classes (by the criterion ``by`` of :data:`CRITERIA`; ties to the rule that keeps the candidate
+    least: the larger margin, then the smaller slack).  ``pooled`` and ``chosen`` are (% within 0.05, 0.025)."""
     import re
 
     import numpy as np
@@ -190,16 +196,19 @@ def zoomout_rules(rows: list[dict]) -> dict:
     cls = lambda r: "mesh" if r["source"].startswith("mesh") else re.sub(r"\d+$", "", r["source"])  # noqa: E731
     rules = [(m, sl) for m in MARGINS for sl in SLACKS]
 
+    if by not in CRITERIA:
+        raise ValueError(f"by must be one of {CRITERIA}, got {by!r}")
+
     def score(rs, rule):
         picked = [r["candidates"]["zoomout" if zoomout_kept(r["candidates"], *rule) else "run"]["summary"] for r in rs]
-        return (float(np.mean([p["within_0.05"] for p in picked])), float(np.mean([p["within_0.025"] for p in picked])),
-                rule[0], -rule[1])
+        a, b = float(np.mean([p["within_0.05"] for p in picked])), float(np.mean([p["within_0.025"] for p in picked]))
+        return a, b, *(((a + b) / 2, a) if by == "both" else (a, b)), rule[0], -rule[1]
 
     off = (float("inf"), float("inf"))
     out = {"pooled": {f"{m}/{sl}": score(both, (m, sl))[:2] for m, sl in rules}, "loco": {}}
     for c in sorted({cls(r) for r in both}):
         others, mine = [r for r in both if cls(r) != c], [r for r in both if cls(r) == c]
-        rule = max(rules, key=lambda rl: score(others, rl)) if others else off
+        rule = max(rules, key=lambda rl: score(others, rl)[2:]) if others else off
         out["loco"][c] = {"rule": list(rule), "cells": len(mine), "chosen": score(mine, rule)[:2],
                           "off": score(mine, off)[:2],
                           "kept": sum(zoomout_kept(r["candidates"], *rule) for r in mine)}

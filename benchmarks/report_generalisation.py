@@ -663,17 +663,18 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     now = lambda r: r["candidates"]["zoomout" if kept(r) else "run"]["summary"]  # noqa: E731
     before = lambda r: r["candidates"]["run"]["summary"]  # noqa: E731
     f = lambda s: f"{s['within_0.025']:.1f} / {s['within_0.05']:.1f}"  # noqa: E731
+    rule = (f"kept unless the run is more confident by more than {-ZOOMOUT_MARGIN:g} (`ZOOMOUT_MARGIN` = "
+            f"{ZOOMOUT_MARGIN:g})" + ("" if ZOOMOUT_SLACK == float("inf") else
+                                     f" or its descriptor distance is above {1 + ZOOMOUT_SLACK:g} times the run's"))
     L = ["## Landmark starts: ZoomOut from the landmarks beside the runs", "",
          "`benchmarks/landmark_counts.py --weights 1 --widths 0.05`, `default` (one run from the landmarks' start, "
          "`max_runs=1`, the shipped landmark features), nested random ground-truth landmarks (the first 3, 5, 10, 20, "
          "50 of one seeded draw per pair, the draw of the tables below). Beside the run, ZoomOut from the same start "
-         "(`icskm_core.zoomout`: k from 20 to 200 in steps of 5 on a 5000-vertex sample, the landmarks in every "
-         "search), refined as a warm start's given map is (3 iterations of the bijective refinement), is scored like "
-         f"a run and kept when its confidence is higher by `ZOOMOUT_MARGIN` = {ZOOMOUT_MARGIN:g} or more and its "
-         f"descriptor distance at most 1 + `ZOOMOUT_SLACK` = {1 + ZOOMOUT_SLACK:g} times the run's. Every row scored "
-         f"both candidates against the truth and stored their cues; the keep rule is replayed on them ({machine()}, "
-         "two runs at a time). % within 0.025 / 0.05; *runs*: the run alone, what a landmark start gave before this "
-         "stop; **bold**: ZoomOut kept.", ""]
+         "(`icskm_core.zoomout`: k from 20 to 200 in steps of 5 on every vertex, the exact projection, the landmarks "
+         "in every search; stops 18 to 21 ran it on a 5000-vertex sample), refined as a warm start's given map is (3 "
+         f"iterations of the bijective refinement), is scored like a run and {rule}. Every row scored both candidates "
+         f"against the truth and stored their cues; the keep rule is replayed on them ({machine()}, two runs at a "
+         "time). % within 0.025 / 0.05; *runs*: the run alone; **bold**: ZoomOut kept.", ""]
     for d in ("tosca", "scape"):
         rs = sorted((r for r in scored(subset) if (r["source"].startswith("mesh")) == (d == "scape")),
                     key=lambda r: (r["source"], r["target"], r["count"]))
@@ -743,15 +744,18 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     z = zoomout_rules(rows)
     mname = lambda m: "never" if m == float("inf") else f"{m:g}"  # noqa: E731
     sname = lambda sl: "no test" if sl == float("inf") else f"{sl:g}"  # noqa: E731
-    L += ["The keep rule replayed on the same rows for other margins (rows) and descriptor slacks (columns: the "
-          "candidate's descriptor distance at most 1 + slack times the run's); mean % within 0.05 / 0.025 over the "
-          "cells:", "", "| margin \\ slack | " + " | ".join(sname(sl) for sl in SLACKS) + " |",
+    L += ["The keep rule replayed on the same rows for other margins (rows: kept when the candidate's confidence is at "
+          "least the run's plus the margin) and descriptor slacks (columns: the candidate's descriptor distance at "
+          "most 1 + slack times the run's); mean % within 0.05 / 0.025 over the cells:", "", "| margin \\ slack | " + " | ".join(sname(sl) for sl in SLACKS) + " |",
           "|---|" + "---|" * len(SLACKS)]
     for m in MARGINS:
         L.append(f"| {mname(m)} | " + " | ".join(f"{z['pooled'][f'{m}/{sl}'][0]:.2f} / {z['pooled'][f'{m}/{sl}'][1]:.2f}"
                                             for sl in SLACKS) + " |")
-    L += ["", "Leave one class out (each class scored with the rule best on the *other* classes; ties to the rule that "
-          "keeps the candidate least):", "",
+    first = zoomout_rules(rows, by="0.05")["loco"]
+    L += ["", "Leave one class out (each class scored with the rule best on the *other* classes by the mean of % within "
+          "0.025 and 0.05, the issue's two thresholds; ties to the rule that keeps the candidate least). Scored by % "
+          "within 0.05 first, as at stops 18 to 21, the rules chosen would be: " + ", ".join(
+              f"{c} {mname(v['rule'][0])}, {sname(v['rule'][1])}" for c, v in first.items()) + ".", "",
           "| class | cells | rule chosen on the others (margin, slack) | ZoomOut kept | chosen | never kept |",
           "|---|---|---|---|---|---|"]
     for c, v in z["loco"].items():
@@ -985,7 +989,7 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
     shipped_rule = f"{ZOOMOUT_MARGIN}/{ZOOMOUT_SLACK}"
     for name, rs in (("these remeshed cells", rem), ("these and the plain cells of the section above", both)):
         z = zoomout_rules(rs)
-        best, top = max(z["pooled"].items(), key=lambda kv: kv[1])
+        best, top = max(z["pooled"].items(), key=lambda kv: (kv[1][0] + kv[1][1], kv[1][0]))  # the LOCO criterion
         f2 = lambda x: f"{x[0]:.2f} / {x[1]:.2f}"  # noqa: E731
         L.append(f"The ZoomOut keep rule replayed on {name} ({len(rs)}): shipped {f2(z['pooled'][shipped_rule])} % within "
                  f"0.05 / 0.025, never kept {f2(z['pooled']['inf/inf'])}, the best of the grid (margin, slack "

@@ -427,13 +427,13 @@ class _Matcher:
         return (yield from self._refine_given(st.p2p_xy, run, ZOOMOUT_KIND))
 
     def _zoomout_kept(self, zo, best) -> bool:
-        """Is the ZoomOut candidate kept over the run kept (both as :meth:`_candidate` returns them)?  Only when it is at
-        least as confident (higher by :data:`ZOOMOUT_MARGIN` or more) and its map keeps the wave kernel signatures as well
-        (descriptor distance at most ``1 + ZOOMOUT_SLACK`` times the run's).  ZoomOut has no kernel weights and no
-        regulariser: on a non-isometric pair it can be far worse than the runs and still look more isometric
-        and as oriented (TOSCA cat0 -> cat6 from 10 landmarks: 81.0 % within 0.05 against 93.4, confidence 0.91
-        against 0.84), but its images then no longer look like their sources (descriptor distance 0.57 against
-        0.32).  Both constants are chosen leave one class out (BENCHMARKS.md)."""
+        """Is the ZoomOut candidate kept over the run kept (both as :meth:`_candidate` returns them)?  Unless the run
+        is more confident by more than ``-ZOOMOUT_MARGIN`` (and, were :data:`ZOOMOUT_SLACK` finite, unless its
+        descriptor distance is more than ``1 + ZOOMOUT_SLACK`` times the run's).  ZoomOut on every vertex is the
+        sharper of the two readings (horse0 -> horse10 from 5 landmarks: 98.7 % within 0.025 against 96.4) but has
+        no kernel weights and no regulariser: on a non-isometric pair it can lose ground at 0.05 (gorilla14 ->
+        gorilla8 from 3: 95.4 against 99.0), and confidence then mostly says so (0.88 against 0.93).  Both
+        constants are chosen leave one class out (BENCHMARKS.md)."""
         kept = zoomout_wins(zo[4].value, best[4].value, zo[5], best[5], ZOOMOUT_MARGIN, ZOOMOUT_SLACK)
         log.info("ZoomOut from the landmarks: confidence %.2f against the run's %.2f, descriptors %.3f against %.3f: "
                  "%s kept", zo[4].value, best[4].value, zo[5], best[5], "ZoomOut" if kept else "the run")
@@ -659,13 +659,14 @@ MISFIT_LANDMARKS = 3
 #: the candidates' kinds beside "run": a warm start's given map refined, ZoomOut from the landmarks' start refined
 GIVEN_KIND = "map given, refined"
 ZOOMOUT_KIND = "zoomout from the landmarks, refined"
-#: how much more confident the ZoomOut candidate must be to be kept, and how much worse it may keep the wave kernel
-#: signatures (its descriptor distance at most 1 + ZOOMOUT_SLACK times the run's): chosen leave one class out on
-#: every landmark start scored (BENCHMARKS.md: this rule for 7 of 8 classes; SCAPE's humans get a margin of 0.02 and a
-#: slack of 0.2 from the others, ZoomOut kept on 10 of their 60 starts, 95.3 % within 0.05, against 16 and 95.4 with
-#: this rule and 95.0 never)
-ZOOMOUT_MARGIN = 0.0
-ZOOMOUT_SLACK = 0.02
+#: the ZoomOut candidate is kept unless the run is more confident by more than -ZOOMOUT_MARGIN; ZOOMOUT_SLACK bounds
+#: its descriptor distance (at most 1 + ZOOMOUT_SLACK times the run's): infinite, no test.  Chosen leave one class
+#: out at stop 22, when ZoomOut came to run on every vertex, by the mean of % within 0.025 and 0.05 (the issue's two
+#: thresholds; BENCHMARKS.md, *Landmark starts*).  With the 5000-vertex ZoomOut of stops 18 to 21 the rule was a
+#: margin of 0 and a slack of 0.02: its candidate could look as confident and be far worse (a cat's, 81.0 % within
+#: 0.05 against 93.4), and only its descriptors told; on every vertex it no longer does.
+ZOOMOUT_MARGIN = -0.01
+ZOOMOUT_SLACK = float("inf")
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}
 
 

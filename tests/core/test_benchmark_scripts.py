@@ -101,6 +101,28 @@ def test_the_zoomout_keep_rule_is_replayed_and_chosen_on_the_other_classes():
     assert z["loco"]["mesh"]["off"][0] == pytest.approx((96 + 92) / 2)
 
 
+def test_the_zoomout_keep_rule_is_chosen_by_both_thresholds_unless_told():
+    """By default a rule is scored by the mean of % within 0.025 and 0.05: a ZoomOut candidate a little less
+    confident, 0.4 points behind at 0.05 and 6 ahead at 0.025, is kept by the rule chosen on the other classes
+    (a negative margin); scored by 0.05 first, it is refused."""
+    import landmark_counts
+
+    def row(source, conf_run, run, conf_zo, zo):
+        cand = lambda c, w: {"confidence": c, "descriptor_distance": 0.3,  # noqa: E731
+                             "summary": {"within_0.05": w[1], "within_0.025": w[0]}}
+        return {"source": source, "candidates": {"run": cand(conf_run, run), "zoomout": cand(conf_zo, zo)}}
+
+    rows = [row("horse0", 0.950, (96.0, 99.0), 0.945, (98.0, 98.9)), row("dog0", 0.824, (69.0, 94.6), 0.818, (75.0, 94.2)),
+            row("cat0", 0.84, (60.0, 93.4), 0.835, (66.0, 93.0))]
+    both = landmark_counts.zoomout_rules(rows)
+    assert both["loco"]["cat"]["rule"][0] == -0.01 and both["loco"]["cat"]["kept"] == 1
+    assert both["loco"]["cat"]["chosen"] == pytest.approx((93.0, 66.0))
+    first = landmark_counts.zoomout_rules(rows, by="0.05")
+    assert first["loco"]["cat"]["rule"][0] > 0 and first["loco"]["cat"]["kept"] == 0
+    with pytest.raises(ValueError):
+        landmark_counts.zoomout_rules(rows, by="mean")
+
+
 def test_the_other_way_replay_keeps_what_the_engine_keeps_and_chooses_t_on_the_other_classes():
     """other_way.py: below t the other way is made (its seconds count) and kept only by the engine's rule (it disagrees
     and is more confident); the threshold of each class is chosen on the others."""

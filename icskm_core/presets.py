@@ -45,9 +45,8 @@ read back, kept when it disagrees and is the more confident
 
 A landmark start is read twice in every preset but ``paper``
 (``landmark_zoomout``): ZoomOut from the landmarks' start, refined, is a
-candidate beside the runs (:mod:`icskm_core.zoomout`; kept when at least as
-confident and as descriptive, ``pipeline.ZOOMOUT_MARGIN`` and
-``ZOOMOUT_SLACK``).
+candidate beside the runs (:mod:`icskm_core.zoomout`, on every vertex; kept
+unless the run is more confident by more than 0.01, ``pipeline.ZOOMOUT_MARGIN``).
 """
 
 from __future__ import annotations

@@ -945,7 +945,14 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
 
     key = lambda r: (r["source"], r["target"], r["count"])  # noqa: E731
     plain = {key(r): shipped(r) for r in _landmark_rows(bench, "") if r["method"] == "icskm"}
-    ours = sorted((dict(r, summary=shipped(r)) for r in remeshed if r["method"] == "icskm"), key=key)
+    def kept(r):
+        """The candidate the shipped rule keeps (the row's own ``kept`` is the rule's of the code that ran it)."""
+        c = r.get("candidates")
+        if not c or "descriptor_distance" not in c["run"]:
+            return r.get("kept", "-")
+        return "zoomout" if zoomout_kept(c, ZOOMOUT_MARGIN, ZOOMOUT_SLACK) else "run"
+
+    ours = sorted((dict(r, summary=shipped(r), kept=kept(r)) for r in remeshed if r["method"] == "icskm"), key=key)
     pyfm = {key(r): r["summary"] for r in remeshed if r["method"] == "pyfm-zoomout"}
     f = lambda s: f"{s['within_0.025']:.1f} / {s['within_0.05']:.1f}" if s else "not run"  # noqa: E731
     L = ["## Landmark starts on remeshed targets", "",

@@ -20,10 +20,12 @@ map is the dense map.
 Why it is here: on SCAPE mesh001 -> mesh002 from 5 landmarks an arm comes
 out turned about its own axis from ICSKM's iterations, from the landmarks'
 start and from a right map alike (96.3 % within 0.05), where ZoomOut from
-the same start, refined, keeps it (99.5).  On non-isometric cats it does
-worse than ICSKM: it is a candidate beside the runs, kept only when at least as confident and as
-descriptive (:meth:`icskm_core.pipeline._Matcher._zoomout_kept`).  The
-figures are in ``BENCHMARKS.md``.  pyFM has a ZoomOut too, but it is a
+the same start, refined, keeps it (99.9).  On non-isometric pairs it can do
+worse than ICSKM (cat0 -> cat6 from 3 landmarks: 65.7 against 93.7, and
+confidence says so, 0.69 against 0.83): it is a candidate beside the runs,
+kept unless the run is clearly the more confident
+(:meth:`icskm_core.pipeline._Matcher._zoomout_kept`).  The figures are in
+``BENCHMARKS.md``.  pyFM has a ZoomOut too, but it is a
 benchmark peer here (its own meshes and spectra), and the loop is a few
 lines once the landmarks must join every search.
 """

@@ -662,9 +662,10 @@ ZOOMOUT_KIND = "zoomout from the landmarks, refined"
 #: the ZoomOut candidate is kept unless the run is more confident by more than -ZOOMOUT_MARGIN; ZOOMOUT_SLACK bounds
 #: its descriptor distance (at most 1 + ZOOMOUT_SLACK times the run's): infinite, no test.  Chosen leave one class
 #: out at stop 22, when ZoomOut came to run on every vertex, by the mean of % within 0.025 and 0.05 (the two
-#: thresholds the landmark bars are set at; BENCHMARKS.md, *Landmark starts*).  With the 5000-vertex ZoomOut of stops 18 to 21 the rule was a
-#: margin of 0 and a slack of 0.02: its candidate could look as confident and be far worse (a cat's, 81.0 % within
-#: 0.05 against 93.4), and only its descriptors told; on every vertex the descriptor test no longer pays.
+#: thresholds the landmark bars are set at; BENCHMARKS.md, *Landmark starts*).  With the 5000-vertex ZoomOut of
+#: stops 18 to 21 the rule was a margin of 0 and a slack of 0.02: its candidate could look as confident and be far
+#: worse (a cat's, 81.0 % within 0.05 against 93.4), and only its descriptors told; on every vertex the descriptor
+#: test no longer pays.
 ZOOMOUT_MARGIN = -0.01
 ZOOMOUT_SLACK = float("inf")
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}

@@ -89,9 +89,10 @@ def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: n
     sizes = list(range(k0, k + 1, step))
     if sizes[-1] != k:
         sizes.append(k)
+    Phi_y_T = Phi_y[T]  # the target's rows searched, gathered once (every vertex of a 52k mesh: 84 MB a step)
     for size in sizes:
         t = time.perf_counter()
-        p = T[map_from_C(C, Phi_x, Phi_y[T], rows=S, method=dense_nn, anchors=anchors, rows_y=T)]
+        p = T[map_from_C(C, Phi_x, Phi_y_T, rows=S, method=dense_nn, anchors=anchors, rows_y=T)]
         p[at] = lm_y
         C_yx = Phi_x[S, :size].T @ (w_S[:, None] * Phi_y[p, :size])  # Phi_y[p] ~ Phi_x C_yx
         C = C_yx.T

@@ -59,7 +59,7 @@ def run_one(task: dict) -> dict:
     from icskm_core.bench import pyfm_zoomout
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
     from icskm_core.geodesic import DistanceSolver
-    from icskm_core.pipeline import ZOOMOUT_KIND, match
+    from icskm_core.pipeline import ZOOMOUT_FROM, ZOOMOUT_K0, ZOOMOUT_KIND, match
 
     with threadpool_limits(1):
         X, Y, truth = read_pair(task)  # a stress variant's truth goes through the nearest vertex
@@ -92,7 +92,8 @@ def run_one(task: dict) -> dict:
                                             **scored["run"]},
                                     "zoomout": {"summary": summarise(err(seen.zoomout)),
                                                 **scored[ZOOMOUT_KIND]}},
-                     "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run", "timings": r.timings}
+                     "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run", "timings": r.timings,
+                     "zoomout_from": ZOOMOUT_FROM, "zoomout_k0": ZOOMOUT_K0 if ZOOMOUT_FROM == "run" else 20}
     exact = float(np.mean(p2p_xy[lm] == truth[lm]))
     exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[truth[lm]] == lm))
     return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds, **extra}

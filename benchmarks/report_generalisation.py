@@ -666,11 +666,14 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     rule = (f"kept unless the run is more confident by more than {-ZOOMOUT_MARGIN:g} (`ZOOMOUT_MARGIN` = "
             f"{ZOOMOUT_MARGIN:g})" + ("" if ZOOMOUT_SLACK == float("inf") else
                                      f" or its descriptor distance is above {1 + ZOOMOUT_SLACK:g} times the run's"))
-    L = ["## Landmark starts: ZoomOut from the landmarks beside the runs", "",
+    k0 = scored(subset)[0].get("zoomout_k0", 20)
+    start = ("from the run's map (projected onto its first 30 basis functions, `ZOOMOUT_K0`; stops 18 to 22 began "
+             "at the landmarks' own 20 x 20 start)" if scored(subset)[0].get("zoomout_from") == "run" else "from the same start")
+    L = ["## Landmark starts: ZoomOut beside the runs", "",
          "`benchmarks/landmark_counts.py --weights 1 --widths 0.05`, `default` (one run from the landmarks' start, "
          "`max_runs=1`, the shipped landmark features), nested random ground-truth landmarks (the first 3, 5, 10, 20, "
-         "50 of one seeded draw per pair, the draw of the tables below). Beside the run, ZoomOut from the same start "
-         "(`icskm_core.zoomout`: k from 20 to 200 in steps of 5 on every vertex, the exact projection, the landmarks "
+         f"50 of one seeded draw per pair, the draw of the tables below). Beside the run, ZoomOut {start} "
+         f"(`icskm_core.zoomout`: k from {k0} to 200 in steps of 5 on every vertex, the exact projection, the landmarks "
          "in every search; stops 18 to 21 ran it on a 5000-vertex sample), refined as a warm start's given map is (3 "
          f"iterations of the bijective refinement), is scored like a run and {rule}. Every row scored both candidates "
          f"against the truth and stored their cues; the keep rule is replayed on them ({machine()}, two runs at a "
@@ -1067,10 +1070,10 @@ def write(bench: Path) -> None:
 SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(bench) + careful_section(bench)
                         + rerun_section(bench) + landmark_rerun_section(bench)),
             "loop": ("## The studio's loop", loop_section),
-            "zoomout": ("## Landmark starts: ZoomOut from the landmarks", zoomout_section),
+            "zoomout": ("## Landmark starts: ZoomOut", zoomout_section),
             "stress_landmarks": ("## Landmark starts on remeshed targets", stress_landmark_section,
                                  "## Landmarks as constraints"),
-            "cross_person": ("## Two people", cross_person_section, "## Landmark starts: ZoomOut from the landmarks"),
+            "cross_person": ("## Two people", cross_person_section, "## Landmark starts: ZoomOut"),
             "other_way": ("## The other way", other_way_section, "## Two people")}
 
 

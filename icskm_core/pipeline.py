@@ -91,14 +91,14 @@ class RunScored(Phase):
 @dataclass(frozen=True, kw_only=True)
 class RunSelected(Phase):
     """The run kept ("select"): its last state and both dense maps.  When a given map refined is kept
-    (:data:`REFINE_GIVEN`), or ZoomOut from the landmarks (:data:`ZOOMOUT_MARGIN`), ``state`` is None and ``C``
+    (:data:`REFINE_GIVEN`), or a landmark start's ZoomOut (:data:`ZOOMOUT_MARGIN`), ``state`` is None and ``C``
     the kept map's functional map."""
 
     run: int
     state: IterationState | None
     maps: tuple
     C: np.ndarray | None = None
-    kind: str = "run"  # or "the map given, refined", "ZoomOut from the landmarks" (then state is None)
+    kind: str = "run"  # or "the map given, refined", "ZoomOut" (then state is None)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -407,18 +407,28 @@ class _Matcher:
             if self._given_kept(refined, next(c for c in cands if c[1] == best[1])):
                 best = refined[:5]
         if self._zoomout_applies(start) and best is not None:
-            zo = yield from self._zoomout_candidate(start.C, len(cands))
-            if self._zoomout_kept(zo, next(c for c in cands if c[1] == best[1])):
+            run = next(c for c in cands if c[1] == best[1])
+            zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), len(cands))
+            if self._zoomout_kept(zo, run):
                 best = zo[:5]
         return best
 
     def _zoomout_applies(self, start) -> bool:
-        """A landmark start (``init="landmarks"``) with ``Options.landmark_zoomout``: ZoomOut from the landmarks'
-        functional map is a candidate beside the runs (:mod:`icskm_core.zoomout`)."""
+        """A landmark start (``init="landmarks"``) with ``Options.landmark_zoomout``: ZoomOut is a candidate
+        beside the runs (:mod:`icskm_core.zoomout`, from :meth:`_zoomout_start`)."""
         return self.options.landmark_zoomout and start.kind == "landmarks" and start.C is not None
 
+    def _zoomout_start(self, start, run) -> np.ndarray:
+        """ZoomOut's first functional map: the run kept, projected onto :data:`ZOOMOUT_K0` basis functions
+        (:data:`ZOOMOUT_FROM` "run"), or the landmarks' own start (``"landmarks"``, stops 18 to 22)."""
+        if ZOOMOUT_FROM == "landmarks":
+            return start.C
+        k0 = min(ZOOMOUT_K0, self.options.k)
+        p_xy = np.asarray(run[3].xy)
+        return pullback_C(self.sx.evecs[:, :k0], self.sx.mass, self.sy.evecs[p_xy, :k0]).T  # Phi_y[p_xy] C ~ Phi_x
+
     def _zoomout_candidate(self, C0, run):
-        """ZoomOut from the landmarks' start (one ``zoomout`` phase per size of k), refined as a given map is
+        """ZoomOut from ``C0`` (one ``zoomout`` phase per size of k), refined as a given map is
         (:meth:`_refine_given`) and scored like a run."""
         o = self.options
         for st in zoomout_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, C0, k=o.k, seed=o.seed,
@@ -435,8 +445,8 @@ class _Matcher:
         gorilla8 from 3: 95.4 against 99.0), and confidence then mostly says so (0.88 against 0.93).  Both
         constants are chosen leave one class out (BENCHMARKS.md)."""
         kept = zoomout_wins(zo[4].value, best[4].value, zo[5], best[5], ZOOMOUT_MARGIN, ZOOMOUT_SLACK)
-        log.info("ZoomOut from the landmarks: confidence %.2f against the run's %.2f, descriptors %.3f against %.3f: "
-                 "%s kept", zo[4].value, best[4].value, zo[5], best[5], "ZoomOut" if kept else "the run")
+        log.info("ZoomOut from the %s: confidence %.2f against the run's %.2f, descriptors %.3f against %.3f: "
+                 "%s kept", ZOOMOUT_FROM, zo[4].value, best[4].value, zo[5], best[5], "ZoomOut" if kept else "the run")
         return kept
 
     def _given_kept(self, given, run) -> bool:
@@ -543,7 +553,7 @@ class _Matcher:
                 p_xy, p_yx = maps.both()
                 k = self.options.k
                 C = pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[p_xy, :k]).T  # Phi_y[p_xy] C ~ Phi_x
-                what = "the map given, refined," if isinstance(self.init, np.ndarray) else "ZoomOut from the landmarks"
+                what = "the map given, refined," if isinstance(self.init, np.ndarray) else "ZoomOut"
                 yield RunSelected("select", f"{what} kept (confidence {conf.value:.2f})", 0.0,
                                   run=run, state=None, maps=(p_xy, p_yx), C=C, kind=what.rstrip(","))
             elif self.runs_done > 1 or isinstance(self.init, np.ndarray):  # more than one candidate
@@ -656,9 +666,18 @@ REFINE_GIVEN = 3
 #: and with one landmark it pointed the wrong way on SCAPE mesh021 -> mesh026 (0.0416 for the 36 %-right run
 #: against 0.0453 for the 95 %-right map; ad hoc).  The landmarks' own start needs as many.
 MISFIT_LANDMARKS = 3
-#: the candidates' kinds beside "run": a warm start's given map refined, ZoomOut from the landmarks' start refined
+#: the candidates' kinds beside "run": a warm start's given map refined, ZoomOut (from the run) refined
 GIVEN_KIND = "map given, refined"
-ZOOMOUT_KIND = "zoomout from the landmarks, refined"
+ZOOMOUT_KIND = "zoomout, refined"
+#: where a landmark start's ZoomOut begins: "run", the run kept projected onto ZOOMOUT_K0 basis functions (ZoomOut
+#: as a refinement of a map, its paper's use), or "landmarks", the landmarks' own 20 x 20 start (stops 18 to 22).
+#: From the run, ZoomOut keeps what the run got right at the coarse scales and sharpens the rest
+#: (BENCHMARKS.md, *Landmark starts*); from the landmarks, with k0 = 20, it lost ground at 0.05 where the run had
+#: none to lose (gorilla14 -> gorilla8 from 3 landmarks: 95.4 against the run's 99.0)
+ZOOMOUT_FROM = "run"
+#: ZoomOut's first size from a map: pyFM's k_init (``bench.pyfm_zoomout``).  From the run's map at 20 on
+#: gorilla14 -> gorilla8 (3 landmarks) ZoomOut ends at 95.0 % within 0.05, at 30 at 99.0 (ad hoc)
+ZOOMOUT_K0 = 30
 #: the ZoomOut candidate is kept unless the run is more confident by more than -ZOOMOUT_MARGIN; ZOOMOUT_SLACK bounds
 #: its descriptor distance (at most 1 + ZOOMOUT_SLACK times the run's): infinite, no test.  Chosen leave one class
 #: out at stop 22, when ZoomOut came to run on every vertex, by the mean of % within 0.025 and 0.05 (the two
@@ -668,7 +687,7 @@ ZOOMOUT_KIND = "zoomout from the landmarks, refined"
 #: test no longer pays.
 ZOOMOUT_MARGIN = -0.01
 ZOOMOUT_SLACK = float("inf")
-_PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut from the landmarks"}
+_PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut"}
 
 
 class _Final:

@@ -96,6 +96,30 @@ def test_a_landmark_start_keeps_zoomout_only_when_clearly_more_confident_and_as_
     np.testing.assert_array_equal(res.p2p_yx[src], src)
 
 
+def test_a_landmark_starts_zoomout_begins_at_the_run_kept(blob_pair, monkeypatch):
+    """ZoomOut refines the run's map (ZOOMOUT_FROM "run"): its first C is the run's last map projected onto the
+    first ZOOMOUT_K0 basis functions, not the landmarks' own start."""
+    import icskm_core.pipeline as P
+
+    X, Y = blob_pair
+    src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1)
+    monkeypatch.setattr(P, "ZOOMOUT_K0", 12)
+    seen = []
+    real = P.zoomout_iter
+    monkeypatch.setattr(P, "zoomout_iter", lambda *a, **kw: (seen.append(np.array(a[3])), real(*a, **kw))[1])
+    events = []
+    match(X, Y, o, landmarks=np.stack([src, src], 1), init="landmarks", cache=False, parallel=False,
+          progress=events.append)
+    run_map = [e for e in events if isinstance(e, P.IterationState)][-1].p2p_xy
+    sx, sy = compute_spectra([X, Y], 30, cache=False, parallel=False)
+    assert len(seen) == 1 and seen[0].shape == (12, 12)
+    np.testing.assert_allclose(seen[0], pullback_C(sx.evecs[:, :12], sx.mass, sy.evecs[run_map, :12]).T, atol=1e-8)
+    monkeypatch.setattr(P, "ZOOMOUT_FROM", "landmarks")
+    match(X, Y, o, landmarks=np.stack([src, src], 1), init="landmarks", cache=False, parallel=False)
+    assert seen[1].shape == (20, 20)  # the landmarks' own start (init.landmark_fmap, k0 = 20)
+
+
 def test_the_paper_preset_has_no_zoomout_candidate(blob_pair):
     X, Y = blob_pair
     src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)

@@ -141,10 +141,10 @@ def test_thorough_from_landmarks_escapes_a_mirrored_landmark_start(data):
     assert s["within_0.05"] >= 93, (s, runs)
 
 
-def test_zoomout_from_the_landmarks_untwists_an_arm_the_runs_turn(data):
-    """SCAPE mesh001 -> mesh002 from 5 random landmarks (benchmarks/landmark_counts.py's draw): the runs turn an
-    arm about its own axis (96.3 % within 0.05, confidence 0.92); ZoomOut from the landmarks' start on every vertex
-    keeps it (99.9, confidence 0.99) and, as descriptive (0.241 against 0.249), is kept."""
+def test_zoomout_from_the_run_untwists_an_arm_the_run_turns(data):
+    """SCAPE mesh001 -> mesh002 from 5 random landmarks (benchmarks/landmark_counts.py's draw): the run turns an
+    arm about its own axis (96.3 % within 0.05, confidence 0.92); ZoomOut from the run's map on every vertex
+    untwists it (99.9, confidence 0.985) and is kept."""
     import hashlib
 
     from icskm_core.pipeline import ZOOMOUT_KIND

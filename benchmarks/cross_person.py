@@ -135,7 +135,7 @@ def run_one(task: dict) -> dict:
     scored = np.setdiff1d(np.arange(len(px)), given)  # the landmarks given are not scored
     extra = {}
     if r is not None and seen.zoomout is not None:
-        # a landmark start's two candidates (the run, ZoomOut from the landmarks) scored at the landmarks, with the
+        # a landmark start's two candidates (the run, ZoomOut from the run's map) scored at the landmarks, with the
         # engine's cues: the keep rule can be replayed (landmark_counts.zoomout_rules)
         cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
         cands = {c["kind"]: {q: c.get(q) for q in cues} for c in r.init_info["restarts"]}

@@ -644,9 +644,10 @@ def _landmark_rows(bench: Path, tag: str) -> list[dict]:
 
 
 def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
-    """Stop 18: ZoomOut from the landmarks' start as a candidate beside the runs (``landmark_counts.py`` rows that
-    scored both candidates against the truth: the subset at every count, and ``--tag wide``, every pair at 5
-    landmarks), the keep rule replayed on the stored cues, with pyFM's ZoomOut where its rows are at hand."""
+    """Stops 18 to 23: ZoomOut (from the landmarks' start; since stop 23 from the run's map) as a candidate beside
+    the runs (``landmark_counts.py`` rows that scored both candidates against the truth: the subset at every
+    count, and ``--tag wide``, every pair at 5 landmarks), the keep rule replayed on the stored cues, with pyFM's
+    ZoomOut where its rows are at hand."""
     import re
 
     import numpy as np
@@ -1011,10 +1012,13 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 22, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Measured at stop 22, with ZoomOut from a landmark start on every vertex and its keep rule chosen "
-            "again (`zoomout.SAMPLES`, `ZOOMOUT_MARGIN`, `ZOOMOUT_SLACK`): *Landmark starts: ZoomOut from the landmarks "
-            "beside the runs* and *Landmark starts on remeshed targets* (the automatic path and warm starts unchanged). "
+            f"re-measured at stops 12 to 23, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Measured at stop 23, with a landmark start's ZoomOut begun at the run's map (`ZOOMOUT_FROM`, "
+            "`ZOOMOUT_K0`): *Landmark starts: ZoomOut beside the runs* (the subset at every count; its *every pair at 5 "
+            "landmarks* table is not re-measured) and *Landmark starts on remeshed targets* (the automatic path and warm "
+            "starts unchanged). Measured at stop 22, with ZoomOut from the landmarks' start on every vertex and its keep "
+            "rule chosen again (`zoomout.SAMPLES`, `ZOOMOUT_MARGIN`, `ZOOMOUT_SLACK`): the two sections' figures quoted "
+            "as stop 22's, and the 85 pairs at 5 landmarks in README. "
             "Measured at stop 20: *The other way* (an unsure automatic map checked against the pair matched "
             "from the target, `Options.other_way`); every other section was measured before it, and on the two-people "
             "pairs *The other way* supersedes *Two people*'s automatic table (the same forward runs; where the other way is "

@@ -120,9 +120,10 @@ class Options:
         :func:`~icskm_core.pipeline.match_iter`.
     landmark_zoomout : bool
         With a landmark start (``init="landmarks"``), ZoomOut from the
-        landmarks' functional map (:mod:`icskm_core.zoomout`), refined, is a
-        candidate beside the runs, kept when at least as confident and as descriptive
-        (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
+        run's map (:mod:`icskm_core.zoomout`; its first 30 x 30 functional
+        map, :data:`~icskm_core.pipeline.ZOOMOUT_K0`), refined, is a
+        candidate beside the run, kept unless the run is more confident by
+        more than 0.01 (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
     other_way : bool
         After an automatic start whose map is below

@@ -439,11 +439,11 @@ class _Matcher:
     def _zoomout_kept(self, zo, best) -> bool:
         """Is the ZoomOut candidate kept over the run kept (both as :meth:`_candidate` returns them)?  Unless the run
         is more confident by more than ``-ZOOMOUT_MARGIN`` (and, were :data:`ZOOMOUT_SLACK` finite, unless its
-        descriptor distance is more than ``1 + ZOOMOUT_SLACK`` times the run's).  ZoomOut on every vertex is the
-        sharper of the two readings (horse0 -> horse10 from 5 landmarks: 98.7 % within 0.025 against 96.4) but has
-        no kernel weights and no regulariser: on a non-isometric pair it can lose ground at 0.05 (gorilla14 ->
-        gorilla8 from 3: 95.4 against 99.0), and confidence then mostly says so (0.88 against 0.93).  Both
-        constants are chosen leave one class out (BENCHMARKS.md)."""
+        descriptor distance is more than ``1 + ZOOMOUT_SLACK`` times the run's).  ZoomOut from the run's map on
+        every vertex is mostly the sharper of the two readings (cat0 -> cat6 from 3 landmarks: 66.3 % within 0.025
+        against 59.6) but has no kernel weights and no regulariser: on a non-isometric pair it can lose ground at
+        0.05 (gorilla14 -> gorilla8 from 10: 99.0 against 99.6), and confidence then mostly says so (0.90 against
+        0.93).  Both constants are chosen leave one class out (BENCHMARKS.md)."""
         kept = zoomout_wins(zo[4].value, best[4].value, zo[5], best[5], ZOOMOUT_MARGIN, ZOOMOUT_SLACK)
         log.info("ZoomOut from the %s: confidence %.2f against the run's %.2f, descriptors %.3f against %.3f: "
                  "%s kept", ZOOMOUT_FROM, zo[4].value, best[4].value, zo[5], best[5], "ZoomOut" if kept else "the run")

@@ -44,9 +44,10 @@ read back, kept when it disagrees and is the more confident
 (:func:`~icskm_core.pipeline.other_way_wins`; BENCHMARKS.md, *The other way*).
 
 A landmark start is read twice in every preset but ``paper``
-(``landmark_zoomout``): ZoomOut from the landmarks' start, refined, is a
-candidate beside the runs (:mod:`icskm_core.zoomout`, on every vertex; kept
-unless the run is more confident by more than 0.01, ``pipeline.ZOOMOUT_MARGIN``).
+(``landmark_zoomout``): ZoomOut from the run's map, refined, is a
+candidate beside the run (:mod:`icskm_core.zoomout`, on every vertex, from
+the run's 30 x 30 functional map; kept unless the run is more confident by
+more than 0.01, ``pipeline.ZOOMOUT_MARGIN``).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""ZoomOut (Melzi et al., SIGGRAPH Asia 2019) on a sample: a second reading of a landmark start.
+"""ZoomOut (Melzi et al., SIGGRAPH Asia 2019): a second reading of a landmark start's map.
 
 From a small functional map ``C0`` (k0, k0), ZoomOut alternates two steps
 while k grows by ``step`` up to ``k``:
@@ -19,11 +19,15 @@ map is the dense map.
 
 Why it is here: on SCAPE mesh001 -> mesh002 from 5 landmarks an arm comes
 out turned about its own axis from ICSKM's iterations, from the landmarks'
-start and from a right map alike (96.3 % within 0.05), where ZoomOut from
-the same start, refined, keeps it (99.9).  On non-isometric pairs it can do
-worse than ICSKM (cat0 -> cat6 from 3 landmarks: 65.7 against 93.7, and
-confidence says so, 0.69 against 0.83): it is a candidate beside the runs,
-kept unless the run is clearly the more confident
+start and from a right map alike (96.3 % within 0.05), where ZoomOut,
+refined, untwists it (99.9).  The pipeline starts it from the run's map
+projected onto its first 30 basis functions
+(:data:`icskm_core.pipeline.ZOOMOUT_FROM`, ``ZOOMOUT_K0``): ZoomOut as a
+refinement of a map, its paper's use.  Started from the landmarks' own
+20 x 20 map (stops 18 to 22) it could undo what the run got right on
+non-isometric pairs (cat0 -> cat6 from 3 landmarks: 65.7 % within 0.05
+against the run's 93.7; gorilla14 -> gorilla8: 95.4 against 99.0).  It is a
+candidate beside the run, kept unless the run is clearly the more confident
 (:meth:`icskm_core.pipeline._Matcher._zoomout_kept`).  The figures are in
 ``BENCHMARKS.md``.  pyFM has a ZoomOut too, but it is a
 benchmark peer here (its own meshes and spectra), and the loop is a few

@@ -166,8 +166,8 @@ def loco(rows: list[dict]) -> dict:
 
 #: the keep rule of a landmark start's ZoomOut candidate, replayed: kept when its confidence is higher by MARGIN or
 #: more (a negative margin: lower by at most -MARGIN) and its descriptor distance at most (1 + SLACK) x the run's
-#: (inf margin: never kept; inf slack: no test)
-MARGINS = (-0.04, -0.02, -0.01, 0.0, 0.02, 0.04, 0.06, 0.08, float("inf"))
+#: (inf margin: never kept, -inf: always; inf slack: no test)
+MARGINS = (-float("inf"), -0.08, -0.06, -0.04, -0.02, -0.01, 0.0, 0.02, 0.04, 0.06, 0.08, float("inf"))
 SLACKS = (0.0, 0.02, 0.05, 0.1, 0.2, float("inf"))
 
 

@@ -746,7 +746,7 @@ def zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     from landmark_counts import MARGINS, SLACKS, zoomout_rules
 
     z = zoomout_rules(rows)
-    mname = lambda m: "never" if m == float("inf") else f"{m:g}"  # noqa: E731
+    mname = lambda m: "never" if m == float("inf") else "always" if m == -float("inf") else f"{m:g}"  # noqa: E731
     sname = lambda sl: "no test" if sl == float("inf") else f"{sl:g}"  # noqa: E731
     L += ["The keep rule replayed on the same rows for other margins (rows: kept when the candidate's confidence is at "
           "least the run's plus the margin) and descriptor slacks (columns: the candidate's descriptor distance at "

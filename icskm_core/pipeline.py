@@ -684,7 +684,9 @@ ZOOMOUT_K0 = 30
 #: thresholds the landmark bars are set at; BENCHMARKS.md, *Landmark starts*).  With the 5000-vertex ZoomOut of
 #: stops 18 to 21 the rule was a margin of 0 and a slack of 0.02: its candidate could look as confident and be far
 #: worse (a cat's, 81.0 % within 0.05 against 93.4), and only its descriptors told; on every vertex the descriptor
-#: test no longer pays.
+#: test no longer pays.  Checked again at stop 23, ZoomOut begun at the run's map, on 191 cells: leave one class out
+#: chooses -0.02 (most classes, with a slack of 0.2), but on every class held out (-0.01, no test) scores the same
+#: or better than the rule chosen on the others, and pooled the two differ by under 0.05 points: it stays.
 ZOOMOUT_MARGIN = -0.01
 ZOOMOUT_SLACK = float("inf")
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut"}

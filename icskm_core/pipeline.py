@@ -423,9 +423,11 @@ class _Matcher:
         (:data:`ZOOMOUT_FROM` "run"), or the landmarks' own start (``"landmarks"``, stops 18 to 22)."""
         if ZOOMOUT_FROM == "landmarks":
             return start.C
-        k0 = min(ZOOMOUT_K0, self.options.k)
-        p_xy = np.asarray(run[3].xy)
-        return pullback_C(self.sx.evecs[:, :k0], self.sx.mass, self.sy.evecs[p_xy, :k0]).T  # Phi_y[p_xy] C ~ Phi_x
+        return self._fmap(run[3].xy, min(ZOOMOUT_K0, self.options.k))
+
+    def _fmap(self, p_xy, k: int) -> np.ndarray:
+        """The (k, k) functional map of a point map X -> Y (map_from_C's convention): ``Phi_y[p_xy] C ~ Phi_x``."""
+        return pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[np.asarray(p_xy), :k]).T
 
     def _zoomout_candidate(self, C0, run):
         """ZoomOut from ``C0`` (one ``zoomout`` phase per size of k), refined as a given map is
@@ -551,8 +553,7 @@ class _Matcher:
                 conf = with_agreement(conf, agreement)
             if refined:
                 p_xy, p_yx = maps.both()
-                k = self.options.k
-                C = pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[p_xy, :k]).T  # Phi_y[p_xy] C ~ Phi_x
+                C = self._fmap(p_xy, self.options.k)
                 what = "the map given, refined," if isinstance(self.init, np.ndarray) else "ZoomOut"
                 yield RunSelected("select", f"{what} kept (confidence {conf.value:.2f})", 0.0,
                                   run=run, state=None, maps=(p_xy, p_yx), C=C, kind=what.rstrip(","))
@@ -626,8 +627,7 @@ class _Matcher:
                            time.perf_counter() - t, confidence=other, agreement=agreement, kept=kept)
         if not kept:
             return maps, conf
-        k = o.k
-        C = pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[p_xy, :k]).T  # Phi_y[p_xy] C ~ Phi_x
+        C = self._fmap(p_xy, o.k)
         yield RunSelected("select", f"the other way kept (confidence {other.value:.2f})", 0.0, run=self.runs_done,
                           state=None, maps=(p_xy, p_yx), C=C, kind=OTHER_WAY_KIND)
         return _RunMaps(None, (p_xy, p_yx)), other

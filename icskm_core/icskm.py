@@ -125,6 +125,10 @@ class Options:
         candidate beside the run, kept unless the run is more confident by
         more than 0.01 (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
+    auto_zoomout : bool
+        The same after an automatic start: ZoomOut from the kept run's map,
+        refined, is a candidate beside it, kept by the same rule.  Applied by
+        :func:`~icskm_core.pipeline.match_iter`.
     other_way : bool
         After an automatic start whose map is below
         :data:`~icskm_core.confidence.OTHER_WAY`, the pair is matched the
@@ -160,6 +164,7 @@ class Options:
     init_rank: str = "distortion"
     max_runs: int = 1
     landmark_zoomout: bool = False
+    auto_zoomout: bool = False
     other_way: bool = False
     polish: int = 0
     seed: int = 0

@@ -308,7 +308,7 @@ class _Matcher:
         # a given map's run is compared with the given map refined (see runs): its confidence is needed
         # and so is the ZoomOut candidate of a landmark start
         self.scored = (self.budget > 1 or not isinstance(self.init, str)
-                       or (self.init == "landmarks" and o.landmark_zoomout))
+                       or (self.init == "landmarks" and o.landmark_zoomout) or (self.init == "auto" and o.auto_zoomout))
         # one orientation probe for the init, the runs and the confidence (the init's own is built alike)
         needed = self.scored or self.confidence or (isinstance(self.init, str) and self.init == "auto")
         self.probe = OrientationProbe(self.mesh_x, seed=o.seed) if needed else None
@@ -414,9 +414,13 @@ class _Matcher:
         return best
 
     def _zoomout_applies(self, start) -> bool:
-        """A landmark start (``init="landmarks"``) with ``Options.landmark_zoomout``: ZoomOut is a candidate
-        beside the runs (:mod:`icskm_core.zoomout`, from :meth:`_zoomout_start`)."""
-        return self.options.landmark_zoomout and start.kind == "landmarks" and start.C is not None
+        """ZoomOut is a candidate beside the runs (:mod:`icskm_core.zoomout`, from :meth:`_zoomout_start`) after a
+        landmark start (``init="landmarks"``) with ``Options.landmark_zoomout``, and after an automatic start with
+        ``Options.auto_zoomout``."""
+        o = self.options
+        if start.kind == "landmarks" and start.C is not None:
+            return o.landmark_zoomout
+        return o.auto_zoomout and isinstance(self.init, str) and self.init == "auto"
 
     def _zoomout_start(self, start, run) -> np.ndarray:
         """ZoomOut's first functional map: the run kept, projected onto :data:`ZOOMOUT_K0` basis functions

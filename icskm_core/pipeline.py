@@ -438,7 +438,7 @@ class _Matcher:
         (:meth:`_refine_given`) and scored like a run."""
         o = self.options
         for st in zoomout_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, C0, k=o.k, seed=o.seed,
-                               anchors=self.anchors, dense_nn=o.dense_nn):
+                               anchors=self.anchors, dense_nn=o.dense_nn, V_x=self.mesh_x.V):
             yield Phase("zoomout", f"k {st.k}/{st.k_final}", st.seconds)
         return (yield from self._refine_given(st.p2p_xy, run, ZOOMOUT_KIND))
 

@@ -8,12 +8,16 @@ while k grows by ``step`` up to ``k``:
 
 with no regulariser and no kernel weights: the map is whatever the spectral
 embedding, grown one band at a time, keeps.  Here both steps run on a fixed
-set of source vertices searched among a fixed set of target vertices, with
+set of source vertices searched among every target vertex, with
 the landmarks in every search (their features) and pinned.  Up to
-:data:`SAMPLES` vertices a side that set is every vertex, and the
+:data:`SAMPLES` source vertices that set is every vertex, and the
 projection is the exact mass-weighted sum (ZoomOut as published, and as
-pyFM runs it); on larger meshes it is an area-weighted sample (the
-projection a Monte-Carlo sum).  Each step is one nearest-neighbour search
+pyFM runs it); on larger meshes it is an area-weighted sample, and the
+projection gives each vertex's mass to its nearest sample vertex (a Voronoi
+quadrature: on TOSCA cat0 -> cat6 from an automatic run's map, an 8000-vertex
+sample of the 27,894 scored 65.1 / 93.6 % within 0.025 / 0.05, refined, against
+65.5 / 93.8 on every vertex and 33.0 / 77.9 with the sample's own masses as a
+Monte-Carlo sum; ad hoc, stop 24).  Each step is one nearest-neighbour search
 (the inverted file of :mod:`icskm_core.nn` unless told), and the last step's
 map is the dense map.
 
@@ -41,16 +45,19 @@ from dataclasses import dataclass
 from typing import Iterator
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from .icskm import map_from_C
 
 __all__ = ["ZoomOutStep", "zoomout_iter", "zoomout", "SAMPLES", "STEP"]
 
-#: at most this many source and target vertices in the steps: every vertex of a mesh up to that size (TOSCA's
-#: david, 52,565 vertices, included).  A 5000-vertex sample, the size before stop 22, estimates a 200 x 200
-#: projection with a Monte-Carlo error of about sqrt(200 / 5000) = 0.2 of a row and quantises the images to
+#: at most this many source vertices in the steps (every target vertex is searched): every vertex of a mesh up
+#: to that size (TOSCA's david, 52,565 vertices, included).  Until stop 24 a sample weighed itself by its own
+#: masses and sampled the target too; a 5000-vertex sample then (the size before stop 22) estimated a 200 x 200
+#: projection with a Monte-Carlo error of about sqrt(200 / 5000) = 0.2 of a row and quantised the images to
 #: 5000 target points: horse0 -> horse10 from 5 landmarks, refined, 81.2 / 98.7 % within 0.025 / 0.05
-#: against 98.7 / 99.8 with every vertex (BENCHMARKS.md, *Landmark starts*)
+#: against 98.7 / 99.8 with every vertex (BENCHMARKS.md, *Landmark starts*).  Larger meshes now get the
+#: Voronoi quadrature above (the pipeline passes the source's vertices)
 SAMPLES = 60_000
 #: growth of k per step (ZoomOut's and pyFM's usual step)
 STEP = 5
@@ -69,10 +76,12 @@ class ZoomOutStep:
 
 def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: np.ndarray, *, k: int | None = None,
                  step: int = STEP, samples: int = SAMPLES, seed: int = 0, anchors=None,
-                 dense_nn: str = "ivf") -> Iterator[ZoomOutStep]:
+                 dense_nn: str = "ivf", V_x: np.ndarray | None = None) -> Iterator[ZoomOutStep]:
     """ZoomOut from ``C0`` (k0, k0; the convention of :func:`~icskm_core.icskm.map_from_C`) to ``k``,
     one :class:`ZoomOutStep` per size; the last carries ``p2p_xy`` (n_x,), searched on every vertex.
-    ``dense_nn``: the search of every step ({"ivf", "exact"})."""
+    ``dense_nn``: the search of every step ({"ivf", "exact"}).  ``V_x``: the source's vertex positions; on a
+    sample (more than ``samples`` vertices) each vertex's mass then goes to its nearest sample vertex (a
+    Voronoi quadrature of the projection), else the sample's own masses, rescaled (a Monte-Carlo sum)."""
     k = min(k or Phi_x.shape[1], Phi_x.shape[1], Phi_y.shape[1])
     k0 = min(len(C0), k)
     rng = np.random.default_rng(seed)
@@ -86,17 +95,20 @@ def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: n
         S = np.union1d(lm_x, np.flatnonzero(w))
     else:
         S = np.unique(np.concatenate([lm_x, rng.choice(n_x, samples, replace=False, p=w / w.sum())]))
-    T = np.arange(n_y) if samples >= n_y else np.unique(np.concatenate([lm_y, rng.choice(n_y, samples, replace=False)]))
-    w_S = w[S] * (w.sum() / w[S].sum())  # on a sample, a Monte-Carlo estimate of the projection onto the source basis
+    T = np.arange(n_y)  # every target vertex: a sample of the target would quantise the images
+    if V_x is not None and len(S) < np.count_nonzero(w):
+        cell = cKDTree(V_x[S]).query(V_x)[1]  # each vertex's mass goes to the sample nearest to it
+        w_S = np.bincount(cell, weights=w, minlength=len(S))
+    else:
+        w_S = w[S] * (w.sum() / w[S].sum())  # on a sample, a Monte-Carlo estimate of the projection onto the source basis
     at = np.searchsorted(S, lm_x)  # the landmarks' rows in the sample
     C = np.asarray(C0)[:k0, :k0]
     sizes = list(range(k0, k + 1, step))
     if sizes[-1] != k:
         sizes.append(k)
-    Phi_y_T = Phi_y[T]  # the target's rows searched, gathered once (every vertex of a 52k mesh: 84 MB a step)
     for size in sizes:
         t = time.perf_counter()
-        p = T[map_from_C(C, Phi_x, Phi_y_T, rows=S, method=dense_nn, anchors=anchors, rows_y=T)]
+        p = map_from_C(C, Phi_x, Phi_y, rows=S, method=dense_nn, anchors=anchors, rows_y=T)
         p[at] = lm_y
         C_yx = Phi_x[S, :size].T @ (w_S[:, None] * Phi_y[p, :size])  # Phi_y[p] ~ Phi_x C_yx
         C = C_yx.T

@@ -27,8 +27,8 @@ from .zoomout import zoomout_iter
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Phase", "SpectrumReady", "AnchorsReady", "InitDone", "RunStarted", "RunScored", "RunSelected", "MapsReady",
-           "PolishStep", "OtherWayStep", "OtherWayDone", "ConfidenceReady", "MatchResult", "match_iter", "match",
+__all__ = ["Phase", "SpectrumReady", "AnchorsReady", "InitDone", "RunStarted", "RunScored", "RunSelected", "ZoomOutJudged",
+           "MapsReady", "PolishStep", "OtherWayStep", "OtherWayDone", "ConfidenceReady", "MatchResult", "match_iter", "match",
            "run_rank_key", "keep_run", "read_back", "other_way_wins", "RIVALS"]
 
 
@@ -99,6 +99,22 @@ class RunSelected(Phase):
     maps: tuple
     C: np.ndarray | None = None
     kind: str = "run"  # or "the map given, refined", "ZoomOut" (then state is None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ZoomOutJudged(Phase):
+    """The ZoomOut candidate judged against the run it began at ("zoomout", 0 s): both candidates' maps
+    (``(p2p_xy, p2p_yx)``; the run's ``p2p_yx`` None unless the preset polishes), their confidences and
+    descriptor distances, and whether ZoomOut is kept (:func:`zoomout_wins`).  A benchmark scores both against the
+    truth to replay the keep rule (``benchmarks/auto_zoomout.py``)."""
+
+    run_maps: tuple
+    zoomout_maps: tuple
+    run_confidence: float
+    zoomout_confidence: float
+    run_descriptor: float
+    zoomout_descriptor: float
+    kept: bool
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -409,7 +425,12 @@ class _Matcher:
         if self._zoomout_applies(start) and best is not None:
             run = next(c for c in cands if c[1] == best[1])
             zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), len(cands))
-            if self._zoomout_kept(zo, run):
+            kept = self._zoomout_kept(zo, run)
+            run_maps = run[3].both() if self.options.polish else (run[3].xy, None)  # the polish needs both anyway
+            yield ZoomOutJudged("zoomout", "ZoomOut kept" if kept else "the run kept", 0.0, run_maps=run_maps,
+                                zoomout_maps=zo[3].both(), run_confidence=run[4].value, zoomout_confidence=zo[4].value,
+                                run_descriptor=run[5], zoomout_descriptor=zo[5], kept=kept)
+            if kept:
                 best = zo[:5]
         return best
 

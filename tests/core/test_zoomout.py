@@ -146,3 +146,26 @@ def test_the_paper_preset_has_no_zoomout_candidate(blob_pair):
     assert not o.landmark_zoomout
     res = match(X, Y, o, landmarks=np.stack([src, src], 1), init="landmarks", cache=False, parallel=False)
     assert all(r["kind"] != ZOOMOUT_KIND for r in res.init_info.get("restarts", []))
+
+
+@pytest.mark.parametrize("margin", [float("-inf"), float("inf")])
+def test_auto_zoomout_judges_zoomout_against_the_automatic_run(blob_pair, monkeypatch, margin):
+    """With ``auto_zoomout`` an automatic start gets the ZoomOut candidate too: one ZoomOutJudged event hands over
+    both maps, and the result is the one it says was kept (off by default: no event)."""
+    import icskm_core.pipeline as P
+
+    monkeypatch.setattr(P, "ZOOMOUT_MARGIN", margin)
+    X, Y = blob_pair
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, other_way=False)
+    assert not o.auto_zoomout
+    events = []
+    match(X, Y, o, cache=False, parallel=False, progress=events.append)
+    assert not [e for e in events if isinstance(e, P.ZoomOutJudged)]
+    events = []
+    res = match(X, Y, replace(o, auto_zoomout=True), cache=False, parallel=False, progress=events.append)
+    judged = [e for e in events if isinstance(e, P.ZoomOutJudged)]
+    assert len(judged) == 1 and judged[0].kept == (margin < 0)
+    run_state = [e for e in events if isinstance(e, P.IterationState)][-1]
+    np.testing.assert_array_equal(judged[0].run_maps[0], run_state.p2p_xy)
+    np.testing.assert_array_equal(res.p2p_xy, judged[0].zoomout_maps[0] if judged[0].kept else run_state.p2p_xy)
+    assert [r["kind"] for r in res.init_info["restarts"]] == ["run", ZOOMOUT_KIND]

@@ -80,6 +80,8 @@ def _add_algorithm_args(p):
     g.add_argument("--restarts", type=_positive_int,
                    help="runs of the iterations with seeds seed, seed+1, ...; the smoothest map is kept (default 1)")
     g.add_argument("--polish", type=_nonneg_int, help="iterations of bijective refinement of the final maps (0: none)")
+    g.add_argument("--zoomout", action="store_true", default=None, dest="auto_zoomout",
+                   help="after an automatic start, ZoomOut from the kept run is a candidate beside it (slower)")
     g.add_argument("--seed", type=int, help="random seed (default 0)")
     g.add_argument("--no-cache", action="store_true", help="do not read or write the cache (eigenpairs, the confidence's distance fields)")
 
@@ -92,7 +94,7 @@ def _options_from_args(a):
     o = PRESETS[a.preset]
     changes = {}
     for name in ("k", "iters", "samples", "beta", "kernel", "method", "seed", "orientation_filter", "sampling", "bidirectional",
-                 "restarts", "polish"):
+                 "restarts", "polish", "auto_zoomout"):
         v = getattr(a, name, None)
         if v is not None:
             changes[name] = v

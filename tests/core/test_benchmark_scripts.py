@@ -151,3 +151,25 @@ def test_the_other_way_replay_keeps_what_the_engine_keeps_and_chooses_t_on_the_o
     # a gains only if another class shows the gain: d does; b and c gain nothing and get the smallest t that helps d
     assert res["loco"]["a"]["t"] == 0.85 and res["loco"]["a"]["right"] == 1 and res["chosen_on_all"] == 0.85
     assert res["loco"]["b"]["t"] == 0.85 and res["loco"]["b"]["right"] == 2
+
+
+def test_auto_zoomout_replays_the_keep_rule_leave_one_class_out():
+    """benchmarks/auto_zoomout.py: a class is scored with the rule chosen on the others.  ZoomOut is better
+    wherever it is more confident, worse where it is less: every class chooses a rule that keeps it only then."""
+    import auto_zoomout
+
+    def row(cls, i, zo_better):
+        s = lambda a: {"within_0.025": a, "within_0.05": a}  # noqa: E731
+        c = {"run": {"summary": s(80.0), "confidence": 0.9, "descriptor": 1.0},
+             "zoomout": {"summary": s(90.0 if zo_better else 60.0), "confidence": 0.95 if zo_better else 0.85,
+                         "descriptor": 1.0}, "kept": zo_better}
+        return {"set": "tosca", "key": f"{cls}{i}", "source": f"/m/{cls}{i}.off", "class": cls, "other_way": False,
+                "candidates": c}
+
+    rows = [row(c, i, i % 2 == 0) for c in ("cat", "dog", "horse") for i in range(4)]
+    out = auto_zoomout.analyse(rows)
+    assert out["rows"] == 12 and set(out["loco"]) == {"cat", "dog", "horse"}
+    for c, v in out["loco"].items():
+        assert v["kept"] == 2, (c, v)  # the two pairs where ZoomOut is both better and more confident
+        assert v["chosen"] == (85.0, 85.0) and v["without"] == (80.0, 80.0)
+    assert out["pooled"]["-inf/inf"] == (75.0, 75.0)  # kept always: half the pairs lose 20 points

@@ -48,6 +48,16 @@ def test_match_then_eval(pair, capsys, tmp_path):
     assert summary["within_0.05"] > 90
 
 
+def test_zoomout_flag_adds_the_candidate_to_an_automatic_match(pair, capsys, tmp_path):
+    rep = tmp_path / "r.json"
+    code, _, err = _run(capsys, "match", pair / "a.off", pair / "b.off", "-o", tmp_path / "m.txt", "--zoomout",
+                        "--k", 30, "--iters", 5, "--samples", 300, "--report", rep)
+    assert code == 0, err
+    report = json.loads(rep.read_text())
+    assert report["parameters"]["auto_zoomout"] is True
+    assert "zoomout" in report["timings"]
+
+
 def test_eval_of_ground_truth_is_zero(pair, capsys, tmp_path):
     m = tmp_path / "id.txt"
     m.write_text("\n".join(map(str, range(642))) + "\n")

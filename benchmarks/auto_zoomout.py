@@ -104,7 +104,7 @@ def analyse(rows: list[dict]) -> dict:
     held = []
     for c in sorted({class_of(r) for r in both}):
         mine, others = [r for r in both if class_of(r) == c], [r for r in both if class_of(r) != c]
-        rule = max(rules, key=lambda rl: key(others, rl))
+        rule = max(rules, key=lambda rl: key(others, rl)) if others else (INF, INF)
         out["loco"][c] = {"rule": list(rule), "pairs": len(mine), "chosen": score(mine, rule),
                           "without": score(mine, (INF, INF)), "kept": sum(kept(r["candidates"], *rule) for r in mine)}
         held.append((len(mine), *score(mine, rule), *score(mine, (INF, INF))))

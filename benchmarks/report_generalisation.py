@@ -811,6 +811,66 @@ def cross_person_section(bench: Path, docs: Path | None = None) -> list[str]:
     return L + [""]
 
 
+def auto_zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
+    """Stop 24: ZoomOut from an automatic run, both candidates scored (``auto_zoomout.py``), per preset run."""
+    import json
+    import statistics
+
+    from icskm_core.pipeline import ZOOMOUT_MARGIN
+
+    folder = bench / "auto_zoomout"
+    presets = sorted(p.stem.split("_", 1)[1] for p in folder.glob("summary_*.json")) if folder.is_dir() else []
+    if not presets:
+        return []
+    f = lambda ab: f"{ab[0]:.1f} / {ab[1]:.1f}"  # noqa: E731
+    rule = lambda r: "never" if r[0] == float("inf") else (  # noqa: E731
+        ("always" if r[0] == -float("inf") else f"margin {r[0]:+.2f}") + ("" if r[1] == float("inf") else f", slack {r[1]:.2f}"))
+    L = ["## ZoomOut beside an automatic run", "",
+         "`benchmarks/auto_zoomout.py`: every pair matched by the preset with `Options.auto_zoomout` (`icskm match "
+         "--zoomout`): after the automatic start's runs, ZoomOut from the kept run's map (its 30 x 30 functional map, "
+         "k to 200 in steps of 5 on every vertex), refined, is a candidate kept by the landmark start's rule (unless "
+         f"the run is more confident by more than {-ZOOMOUT_MARGIN:g}). The pipeline's `ZoomOutJudged` event hands "
+         "over both candidates; with a polish both are polished as the preset polishes the map it keeps, and both "
+         "are scored against the truth, so each keep rule (margin on the confidence, slack on the descriptor "
+         "distance) is replayed, and chosen leave one class out by the mean of % within 0.025 and 0.05 (each class "
+         f"scored with the rule best on the others). {machine()}, two pairs at a time. % within 0.025 / 0.05.", ""]
+    for preset in presets:
+        sm = load_json(folder / f"summary_{preset}.json")
+        rows = [json.loads(ln) for ln in (folder / f"rows_{preset}.jsonl").read_text().splitlines() if ln.strip()]
+        rows = [r for r in {r["key"]: r for r in rows}.values() if "candidates" in r]
+        L += [f"**`{preset}`** ({sm['rows']} pairs; the other way acted on {sm['other_way']}).", "",
+              "| class | pairs | rule chosen on the others | held out | without ZoomOut | ZoomOut kept |",
+              "|---|---|---|---|---|---|"]
+        for c, v in sm["loco"].items():
+            L.append(f"| {c} | {v['pairs']} | {rule(v['rule'])} | {f(v['chosen'])} | {f(v['without'])} | {v['kept']} |")
+        lp = sm["loco_pooled"]
+        L += [f"| all, held out | {sm['rows']} | | **{f(lp['chosen'])}** | {f(lp['without'])} | |", ""]
+        pooled = sm["pooled"]
+        grid = ", ".join(f"{rule((float(k.split('/')[0]), float(k.split('/')[1])))} {f(v)}"
+                         for k, v in pooled.items() if k.split("/")[1] == "inf")
+        L += [f"Pooled over every pair, by margin (no slack): {grid}.", ""]
+        L += ["| set | pairs | without ZoomOut | with it (margin -0.01) |", "|---|---|---|---|"]
+        for s_, v in sm["per_set"].items():
+            L.append(f"| {s_} | {v['pairs']} | {f(v['without'])} | {f(v['shipped rule'])} |")
+        extra = [r["timings"].get("zoomout", 0.0) + r["timings"].get("refine", 0.0) for r in rows]
+        total = [r["timings"]["total"] for r in rows]
+        moved = sorted(((r["candidates"]["zoomout"]["summary"]["within_0.05"] - r["candidates"]["run"]["summary"]["within_0.05"],
+                         r["key"].replace("_to_", " -> ")) for r in rows
+                        if zoomout_kept_by(r, ZOOMOUT_MARGIN)), key=lambda t: t[0])
+        worse = [f"{k} {d:+.1f}" for d, k in moved if d < -1]
+        better = [f"{k} {d:+.1f}" for d, k in reversed(moved) if d > 1]
+        L += ["", f"ZoomOut and its refinement took a median {statistics.median(extra):.1f} s of a median "
+                  f"{statistics.median(total):.1f} s per pair (two pairs at a time: not speed figures). Where the "
+                  f"rule as shipped for landmark starts keeps ZoomOut, % within 0.05 moved by more than a point on "
+                  f"{len(better) + len(worse)} pairs: better {', '.join(better) or 'none'}; worse {', '.join(worse) or 'none'}.", ""]
+    return L
+
+
+def zoomout_kept_by(r: dict, margin: float) -> bool:
+    c = r["candidates"]
+    return c["zoomout"]["confidence"] >= c["run"]["confidence"] + margin
+
+
 def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:
     """Stop 20: an unsure automatic map checked against the pair matched the other way (``other_way.py``)."""
     import json
@@ -1061,7 +1121,7 @@ def block(bench: Path) -> str:
     L = [BEGIN, "", header()]
     L += (confidence_section(bench, docs) + effort_section(bench) + careful_section(bench) + rerun_section(bench)
           + landmark_rerun_section(bench) + other_way_section(bench, docs) + cross_person_section(bench, docs)
-          + zoomout_section(bench, docs)
+          + auto_zoomout_section(bench, docs) + zoomout_section(bench, docs)
           + stress_landmark_section(bench, docs)
           + landmark_sections(bench, docs))
     return "\n".join(L + [END])
@@ -1078,7 +1138,8 @@ SECTIONS = {"effort": ("## Adaptive effort", lambda bench, docs: effort_section(
             "stress_landmarks": ("## Landmark starts on remeshed targets", stress_landmark_section,
                                  "## Landmarks as constraints"),
             "cross_person": ("## Two people", cross_person_section, "## Landmark starts: ZoomOut"),
-            "other_way": ("## The other way", other_way_section, "## Two people")}
+            "other_way": ("## The other way", other_way_section, "## Two people"),
+            "auto_zoomout": ("## ZoomOut beside an automatic run", auto_zoomout_section, "## Landmark starts: ZoomOut")}
 
 
 def write_sections(bench: Path, names: list[str]) -> None:

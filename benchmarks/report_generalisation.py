@@ -1072,8 +1072,9 @@ def stress_landmark_section(bench: Path, docs: Path | None = None) -> list[str]:
 def header() -> str:
     """The block's first line: the machine, and which sections which stop's code measured."""
     return ("_The sections below were measured on 2 cores, Intel(R) Xeon(R) Processor, 24 GB RAM, except those "
-            f"re-measured at stops 12 to 23, on {machine()}; the runs two at a time or more (seconds are not speed "
-            "figures). Measured at stop 23, with a landmark start's ZoomOut begun at the run's map (`ZOOMOUT_FROM`, "
+            f"re-measured at stops 12 to 24, on {machine()}; the runs two at a time or more (seconds are not speed "
+            "figures). Measured at stop 24, with the shipped code and `Options.auto_zoomout` on (off in every preset): "
+            "*ZoomOut beside an automatic run* (`accurate`, the 45 TOSCA and 10 SCAPE pairs). Measured at stop 23, with a landmark start's ZoomOut begun at the run's map (`ZOOMOUT_FROM`, "
             "`ZOOMOUT_K0`): *Landmark starts: ZoomOut beside the runs* (the subset at every count; its *every pair at 5 "
             "landmarks* table is not re-measured) and *Landmark starts on remeshed targets* (the automatic path and warm "
             "starts unchanged). Measured at stop 22, with ZoomOut from the landmarks' start on every vertex and its keep "

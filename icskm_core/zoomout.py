@@ -8,9 +8,9 @@ while k grows by ``step`` up to ``k``:
 
 with no regulariser and no kernel weights: the map is whatever the spectral
 embedding, grown one band at a time, keeps.  Here both steps run on a fixed
-set of source vertices searched among every target vertex, with
+set of source vertices searched among a fixed set of target vertices, with
 the landmarks in every search (their features) and pinned.  Up to
-:data:`SAMPLES` source vertices that set is every vertex, and the
+:data:`SAMPLES` vertices a side that set is every vertex, and the
 projection is the exact mass-weighted sum (ZoomOut as published, and as
 pyFM runs it); on larger meshes it is an area-weighted sample, and the
 projection gives each vertex's mass to its nearest sample vertex (a Voronoi
@@ -51,13 +51,15 @@ from .icskm import map_from_C
 
 __all__ = ["ZoomOutStep", "zoomout_iter", "zoomout", "SAMPLES", "STEP"]
 
-#: at most this many source vertices in the steps (every target vertex is searched): every vertex of a mesh up
-#: to that size (TOSCA's david, 52,565 vertices, included).  Until stop 24 a sample weighed itself by its own
-#: masses and sampled the target too; a 5000-vertex sample then (the size before stop 22) estimated a 200 x 200
-#: projection with a Monte-Carlo error of about sqrt(200 / 5000) = 0.2 of a row and quantised the images to
-#: 5000 target points: horse0 -> horse10 from 5 landmarks, refined, 81.2 / 98.7 % within 0.025 / 0.05
-#: against 98.7 / 99.8 with every vertex (BENCHMARKS.md, *Landmark starts*).  Larger meshes now get the
-#: Voronoi quadrature above (the pipeline passes the source's vertices)
+#: at most this many source and target vertices in the steps: every vertex of a mesh up to that size (TOSCA's
+#: david, 52,565 vertices, included).  Until stop 24 a sample weighed itself by its own masses; a 5000-vertex
+#: sample then (the size before stop 22) estimated a 200 x 200 projection with a Monte-Carlo error of about
+#: sqrt(200 / 5000) = 0.2 of a row and quantised the images to 5000 target points: horse0 -> horse10 from 5
+#: landmarks, refined, 81.2 / 98.7 % within 0.025 / 0.05 against 98.7 / 99.8 with every vertex (BENCHMARKS.md,
+#: *Landmark starts*).  A larger source now gets the Voronoi quadrature above (the pipeline passes its
+#: vertices).  Searching every vertex of a larger target instead of a sample was tried at stop 24 and not kept:
+#: david0 -> david12 with the target at 123,797 vertices, 5 landmarks, ZoomOut 66.9 s against 41.4 s, both
+#: 100 % within 0.025 after the refinement (two runs at a time)
 SAMPLES = 60_000
 #: growth of k per step (ZoomOut's and pyFM's usual step)
 STEP = 5
@@ -76,12 +78,14 @@ class ZoomOutStep:
 
 def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: np.ndarray, *, k: int | None = None,
                  step: int = STEP, samples: int = SAMPLES, seed: int = 0, anchors=None,
-                 dense_nn: str = "ivf", V_x: np.ndarray | None = None) -> Iterator[ZoomOutStep]:
+                 dense_nn: str = "ivf", V_x: np.ndarray | None = None,
+                 target_samples: int | None = None) -> Iterator[ZoomOutStep]:
     """ZoomOut from ``C0`` (k0, k0; the convention of :func:`~icskm_core.icskm.map_from_C`) to ``k``,
     one :class:`ZoomOutStep` per size; the last carries ``p2p_xy`` (n_x,), searched on every vertex.
     ``dense_nn``: the search of every step ({"ivf", "exact"}).  ``V_x``: the source's vertex positions; on a
     sample (more than ``samples`` vertices) each vertex's mass then goes to its nearest sample vertex (a
-    Voronoi quadrature of the projection), else the sample's own masses, rescaled (a Monte-Carlo sum)."""
+    Voronoi quadrature of the projection), else the sample's own masses, rescaled (a Monte-Carlo sum).
+    ``target_samples``: the target's sample size, if not ``samples``."""
     k = min(k or Phi_x.shape[1], Phi_x.shape[1], Phi_y.shape[1])
     k0 = min(len(C0), k)
     rng = np.random.default_rng(seed)
@@ -95,7 +99,8 @@ def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: n
         S = np.union1d(lm_x, np.flatnonzero(w))
     else:
         S = np.unique(np.concatenate([lm_x, rng.choice(n_x, samples, replace=False, p=w / w.sum())]))
-    T = np.arange(n_y)  # every target vertex: a sample of the target would quantise the images
+    n_T = samples if target_samples is None else target_samples
+    T = np.arange(n_y) if n_T >= n_y else np.unique(np.concatenate([lm_y, rng.choice(n_y, n_T, replace=False)]))
     if V_x is not None and len(S) < np.count_nonzero(w):
         cell = cKDTree(V_x[S]).query(V_x)[1]  # each vertex's mass goes to the sample nearest to it
         w_S = np.bincount(cell, weights=w, minlength=len(S))
@@ -106,9 +111,10 @@ def zoomout_iter(Phi_x: np.ndarray, Phi_y: np.ndarray, mass_x: np.ndarray, C0: n
     sizes = list(range(k0, k + 1, step))
     if sizes[-1] != k:
         sizes.append(k)
+    Phi_y_T = Phi_y if len(T) == n_y else Phi_y[T]  # the target's rows searched (a sample: gathered once)
     for size in sizes:
         t = time.perf_counter()
-        p = map_from_C(C, Phi_x, Phi_y, rows=S, method=dense_nn, anchors=anchors, rows_y=T)
+        p = T[map_from_C(C, Phi_x, Phi_y_T, rows=S, method=dense_nn, anchors=anchors, rows_y=T)]
         p[at] = lm_y
         C_yx = Phi_x[S, :size].T @ (w_S[:, None] * Phi_y[p, :size])  # Phi_y[p] ~ Phi_x C_yx
         C = C_yx.T

@@ -54,8 +54,9 @@ def test_zoomout_on_every_vertex_projects_exactly_and_keeps_the_truth(renumbered
 
 
 def test_zoomout_on_a_sample_weighs_it_by_voronoi_cells(renumbered):
-    """On a sample, each vertex's mass goes to its nearest sample vertex: from the truth's C the projection
-    stays near the truth's, and the map with it, where the sample's own masses (a Monte-Carlo sum) drift."""
+    """On a sample of the source, each vertex's mass goes to its nearest sample vertex: from the truth's C the
+    projection stays near the truth's, and the map with it, where the sample's own masses (a Monte-Carlo sum)
+    drift.  The target is searched whole here, so the quadrature alone differs."""
     X, Y, truth = renumbered
     sx, sy = compute_spectra([X, Y], 40, cache=False, parallel=False)
     C_true = lambda k: pullback_C(sx.evecs[:, :k], sx.mass, sy.evecs[truth, :k]).T  # noqa: E731
@@ -63,7 +64,7 @@ def test_zoomout_on_a_sample_weighs_it_by_voronoi_cells(renumbered):
     for cells in (False, True):
         for seed in range(3):
             last = list(zoomout_iter(sx.evecs, sy.evecs, sx.mass, C_true(10), k=40, samples=300, seed=seed,
-                                     V_x=X.V if cells else None))[-1]
+                                     V_x=X.V if cells else None, target_samples=Y.n_vertices))[-1]
             err[cells, seed] = np.abs(last.C - C_true(40)).max()
             right[cells, seed] = np.mean(last.p2p_xy == truth)
     for seed in range(3):  # measured: cells 0.086 to 0.091 (maps 99.7 to 100 % right), Monte-Carlo 0.162 to 0.234

@@ -16,9 +16,8 @@ pyFM runs it); on larger meshes it is an area-weighted sample, and the
 projection gives each vertex's mass to its nearest sample vertex (a Voronoi
 quadrature: on TOSCA cat0 -> cat6 from an automatic run's map, an 8000-vertex
 sample of the 27,894 (the target searched whole) scored 65.1 / 93.6 % within
-0.025 / 0.05, refined, against
-65.5 / 93.8 on every vertex and 33.0 / 77.9 with the sample's own masses as a
-Monte-Carlo sum; ad hoc, stop 24).  Each step is one nearest-neighbour search
+0.025 / 0.05, refined, against 65.5 / 93.8 on every vertex and 33.0 / 77.9 with
+the sample's own masses as a Monte-Carlo sum; ad hoc, stop 24).  Each step is one nearest-neighbour search
 (the inverted file of :mod:`icskm_core.nn` unless told), and the last step's
 map is the dense map.
 

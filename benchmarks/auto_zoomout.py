@@ -26,6 +26,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import machine, read_rows, run_rows, write_json  # noqa: E402
 from confidence_calibration import tasks_for  # noqa: E402
+from landmark_counts import zoomout_kept as kept  # noqa: E402  (the keep rule on a row's two candidates)
 
 INF = float("inf")
 MARGINS = (-INF, -0.04, -0.02, -0.01, 0.0, 0.02)
@@ -58,27 +59,20 @@ def run_one(task: dict) -> dict:
                "timings": r.timings, "other_way": "other_way" in r.timings}
         if judged:
             j = judged[0]
-            run_xy, zoomout_xy = j.run_maps[0], j.zoomout_maps[0]
+            run_xy, zoomout_xy = j.run_map, j.zoomout_maps[0]
             if o.polish:  # both arms as the preset returns them when kept: polished (pipeline._Matcher.polish)
                 from icskm_core.spectrum import compute_spectra
 
                 sx, sy = compute_spectra([X, Y], o.k, parallel=False)
                 polished = lambda maps: list(bijective_refine_iter(  # noqa: E731
                     sx.evecs, sy.evecs, sx.mass, sy.mass, *maps, k=o.k, iters=o.polish, search=o.dense_nn))[-1].p2p_xy
-                run_xy, zoomout_xy = polished(j.run_maps), polished(j.zoomout_maps)
+                run_xy, zoomout_xy = polished(j.run_state.maps()), polished(j.zoomout_maps)
             row["candidates"] = {
-                "run": {"summary": score(run_xy), "confidence": j.run_confidence, "descriptor": j.run_descriptor},
+                "run": {"summary": score(run_xy), "confidence": j.run_confidence, "descriptor_distance": j.run_descriptor},
                 "zoomout": {"summary": score(zoomout_xy), "confidence": j.zoomout_confidence,
-                            "descriptor": j.zoomout_descriptor},
+                            "descriptor_distance": j.zoomout_descriptor},
                 "kept": j.kept}
     return row
-
-
-def kept(c: dict, margin: float, slack: float) -> bool:
-    from icskm_core.pipeline import zoomout_wins
-
-    z, r = c["zoomout"], c["run"]
-    return zoomout_wins(z["confidence"], r["confidence"], z["descriptor"], r["descriptor"], margin, slack)
 
 
 def class_of(r: dict) -> str:

@@ -816,7 +816,9 @@ def auto_zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
     import json
     import statistics
 
-    from icskm_core.pipeline import ZOOMOUT_MARGIN
+    from landmark_counts import zoomout_kept
+
+    from icskm_core.pipeline import ZOOMOUT_MARGIN, ZOOMOUT_SLACK
 
     folder = bench / "auto_zoomout"
     presets = sorted(p.stem.split("_", 1)[1] for p in folder.glob("summary_*.json")) if folder.is_dir() else []
@@ -856,7 +858,7 @@ def auto_zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
         total = [r["timings"]["total"] for r in rows]
         moved = sorted(((r["candidates"]["zoomout"]["summary"]["within_0.05"] - r["candidates"]["run"]["summary"]["within_0.05"],
                          r["key"].replace("_to_", " -> ")) for r in rows
-                        if zoomout_kept_by(r, ZOOMOUT_MARGIN)), key=lambda t: t[0])
+                        if zoomout_kept(r["candidates"], ZOOMOUT_MARGIN, ZOOMOUT_SLACK)), key=lambda t: t[0])
         worse = [f"{k} {d:+.1f}" for d, k in moved if d < -1]
         better = [f"{k} {d:+.1f}" for d, k in reversed(moved) if d > 1]
         L += ["", f"ZoomOut and its refinement took a median {statistics.median(extra):.1f} s of a median "
@@ -864,11 +866,6 @@ def auto_zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
                   f"rule as shipped for landmark starts keeps ZoomOut, % within 0.05 moved by more than a point on "
                   f"{len(better) + len(worse)} pairs: better {', '.join(better) or 'none'}; worse {', '.join(worse) or 'none'}.", ""]
     return L
-
-
-def zoomout_kept_by(r: dict, margin: float) -> bool:
-    c = r["candidates"]
-    return c["zoomout"]["confidence"] >= c["run"]["confidence"] + margin
 
 
 def other_way_section(bench: Path, docs: Path | None = None) -> list[str]:

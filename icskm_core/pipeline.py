@@ -103,12 +103,13 @@ class RunSelected(Phase):
 
 @dataclass(frozen=True, kw_only=True)
 class ZoomOutJudged(Phase):
-    """The ZoomOut candidate judged against the run it began at ("zoomout", 0 s): both candidates' maps
-    (``(p2p_xy, p2p_yx)``; the run's ``p2p_yx`` None unless the preset polishes), their confidences and
-    descriptor distances, and whether ZoomOut is kept (:func:`zoomout_wins`).  A benchmark scores both against the
-    truth to replay the keep rule (``benchmarks/auto_zoomout.py``)."""
+    """The ZoomOut candidate judged against the run it began at ("zoomout", 0 s): the run's map and last state
+    (``run_state.maps()`` gives both of its maps, searched on request), ZoomOut's two maps ``(p2p_xy, p2p_yx)``,
+    their confidences and descriptor distances, and whether ZoomOut is kept (:func:`zoomout_wins`).  A benchmark
+    scores both against the truth to replay the keep rule (``benchmarks/auto_zoomout.py``)."""
 
-    run_maps: tuple
+    run_map: np.ndarray
+    run_state: IterationState
     zoomout_maps: tuple
     run_confidence: float
     zoomout_confidence: float
@@ -426,9 +427,8 @@ class _Matcher:
             run = next(c for c in cands if c[1] == best[1])
             zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), len(cands))
             kept = self._zoomout_kept(zo, run)
-            run_maps = run[3].both() if self.options.polish else (run[3].xy, None)  # the polish needs both anyway
-            yield ZoomOutJudged("zoomout", "ZoomOut kept" if kept else "the run kept", 0.0, run_maps=run_maps,
-                                zoomout_maps=zo[3].both(), run_confidence=run[4].value, zoomout_confidence=zo[4].value,
+            yield ZoomOutJudged("zoomout", "ZoomOut kept" if kept else "the run kept", 0.0, run_map=run[3].xy,
+                                run_state=run[2], zoomout_maps=zo[3].both(), run_confidence=run[4].value, zoomout_confidence=zo[4].value,
                                 run_descriptor=run[5], zoomout_descriptor=zo[5], kept=kept)
             if kept:
                 best = zo[:5]

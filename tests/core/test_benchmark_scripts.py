@@ -160,9 +160,9 @@ def test_auto_zoomout_replays_the_keep_rule_leave_one_class_out():
 
     def row(cls, i, zo_better):
         s = lambda a: {"within_0.025": a, "within_0.05": a}  # noqa: E731
-        c = {"run": {"summary": s(80.0), "confidence": 0.9, "descriptor": 1.0},
+        c = {"run": {"summary": s(80.0), "confidence": 0.9, "descriptor_distance": 1.0},
              "zoomout": {"summary": s(90.0 if zo_better else 60.0), "confidence": 0.95 if zo_better else 0.85,
-                         "descriptor": 1.0}, "kept": zo_better}
+                         "descriptor_distance": 1.0}, "kept": zo_better}
         return {"set": "tosca", "key": f"{cls}{i}", "source": f"/m/{cls}{i}.off", "class": cls, "other_way": False,
                 "candidates": c}
 

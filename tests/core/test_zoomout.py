@@ -167,6 +167,7 @@ def test_auto_zoomout_judges_zoomout_against_the_automatic_run(blob_pair, monkey
     judged = [e for e in events if isinstance(e, P.ZoomOutJudged)]
     assert len(judged) == 1 and judged[0].kept == (margin < 0)
     run_state = [e for e in events if isinstance(e, P.IterationState)][-1]
-    np.testing.assert_array_equal(judged[0].run_maps[0], run_state.p2p_xy)
+    np.testing.assert_array_equal(judged[0].run_map, run_state.p2p_xy)
+    assert judged[0].run_state is run_state
     np.testing.assert_array_equal(res.p2p_xy, judged[0].zoomout_maps[0] if judged[0].kept else run_state.p2p_xy)
     assert [r["kind"] for r in res.init_info["restarts"]] == ["run", ZOOMOUT_KIND]

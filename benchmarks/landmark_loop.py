@@ -17,6 +17,8 @@ paired with its true partner there; the results go to
 Usage: python benchmarks/landmark_loop.py OUT_DIR [--pairs FILE] [--steps 10] [--preset default] [--jobs 2]
        [--stop-at 99]  (a pair stops once its map is that good: a user would stop there too)
        [--variant remeshed]
+       [--set warm_zoomout=0]  (an Options field of the preset overridden, repeatable)
+       [--tag NAME]  (OUT/landmark_loop_NAME: another setting, kept apart)
 """
 
 from __future__ import annotations
@@ -40,7 +42,19 @@ def _kept(res) -> str | None:
     return row.get("kind", "run") if row.get("kind", "run") != "run" else f"run {kept + 1}"
 
 
+def _value(text: str):
+    """An ``--set`` value: an int, else a float, else the text."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def run_pair(task: dict) -> dict:
+    from dataclasses import replace
+
     import numpy as np
     from stress_set import read_pair
     from threadpoolctl import threadpool_limits
@@ -54,7 +68,7 @@ def run_pair(task: dict) -> dict:
         X, Y, truth = read_pair(task)  # a stress variant's truth goes through the nearest vertex
         pts = ProtocolSamples.for_mesh(X).points
         solver = DistanceSolver(Y.V, Y.F)
-        o = PRESETS[task["preset"]]
+        o = replace(PRESETS[task["preset"]], **task.get("set", {}))
         res = match(X, Y, o, parallel=False)
         steps = []
         landmarks: list[int] = []
@@ -85,13 +99,17 @@ def main() -> None:
     ap.add_argument("--stop-at", type=float, default=101.0,
                     help="stop adding landmarks to a pair once its map reaches this %% within 0.05 (default: never)")
     ap.add_argument("--variant", default=None, help="a stress_set.py variant of the target (remeshed, coarse, ...)")
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="override an Options field of the preset (a number, or 0/1 for a flag); repeatable")
+    ap.add_argument("--tag", default="", help="write to OUT/landmark_loop_TAG (another setting, kept apart)")
     a = ap.parse_args()
+    overrides = {f: _value(v) for f, v in (x.split("=", 1) for x in a.set)}
     root = data_dir() / a.data
-    out = Path(a.out) / ("landmark_loop" + (f"_{a.variant}" if a.variant else ""))
+    out = Path(a.out) / ("landmark_loop" + "".join(f"_{x}" for x in (a.tag, a.variant) if x))
     out.mkdir(parents=True, exist_ok=True)
     pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     tasks = [{"root": str(root), "source": s, "target": t, "steps": a.steps, "preset": a.preset,
-              "stop_at": a.stop_at, "variant": a.variant} for s, t in pairs
+              "stop_at": a.stop_at, "variant": a.variant, "set": overrides} for s, t in pairs
              if not (out / f"{s}_to_{t}.json").exists()]
     if a.variant:
         from stress_set import variant_folder
@@ -105,7 +123,7 @@ def main() -> None:
             print(r["source"], r["target"], [s["within_0.05"] for s in r["steps"]], file=sys.stderr)
     results = [json.loads((out / f"{s}_to_{t}.json").read_text()) for s, t in pairs if (out / f"{s}_to_{t}.json").exists()]
     write_json(out / "summary.json", {"machine": machine(), "preset": a.preset, "steps": a.steps, "stop_at": a.stop_at,
-                                      "variant": a.variant, "pairs": results})
+                                      "variant": a.variant, "set": overrides, "pairs": results})
     import matplotlib
 
     matplotlib.use("Agg")

@@ -129,6 +129,11 @@ class Options:
         The same after an automatic start: ZoomOut from the kept run's map,
         refined, is a candidate beside it, kept by the same rule.  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
+    warm_zoomout : bool
+        The same after a warm start with landmarks (a map given, the
+        studio's loop): ZoomOut from the candidate kept (the run, or the map
+        given, refined), refined, kept by the same rule.  Applied by
+        :func:`~icskm_core.pipeline.match_iter`.
     other_way : bool
         After an automatic start whose map is below
         :data:`~icskm_core.confidence.OTHER_WAY`, the pair is matched the
@@ -165,6 +170,7 @@ class Options:
     max_runs: int = 1
     landmark_zoomout: bool = False
     auto_zoomout: bool = False
+    warm_zoomout: bool = False
     other_way: bool = False
     polish: int = 0
     seed: int = 0

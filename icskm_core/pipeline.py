@@ -104,12 +104,13 @@ class RunSelected(Phase):
 @dataclass(frozen=True, kw_only=True)
 class ZoomOutJudged(Phase):
     """The ZoomOut candidate judged against the run it began at ("zoomout", 0 s): the run's map and last state
-    (``run_state.maps()`` gives both of its maps, searched on request), ZoomOut's two maps ``(p2p_xy, p2p_yx)``,
+    (``run_state.maps()`` gives both of its maps, searched on request; None when the candidate ZoomOut began at
+    is a warm start's map given, refined), ZoomOut's two maps ``(p2p_xy, p2p_yx)``,
     their confidences and descriptor distances, and whether ZoomOut is kept (:func:`zoomout_wins`).  A benchmark
     scores both against the truth to replay the keep rule (``benchmarks/auto_zoomout.py``)."""
 
     run_map: np.ndarray
-    run_state: IterationState
+    run_state: IterationState | None
     zoomout_maps: tuple
     run_confidence: float
     zoomout_confidence: float
@@ -419,13 +420,14 @@ class _Matcher:
             if self.scored:
                 cands.append((yield from self._candidate(run, _RunMaps(last), last, len(start.alternatives))))
                 best = self._keep(cands)
+        kept = None if best is None else next(c for c in cands if c[1] == best[1])
         if start.kind == "map":
             refined = yield from self._refine_given(start.p2p, len(cands))
-            if self._given_kept(refined, next(c for c in cands if c[1] == best[1])):
-                best = refined[:5]
+            if self._given_kept(refined, kept):
+                best, kept = refined[:5], refined
         if self._zoomout_applies(start) and best is not None:
-            run = next(c for c in cands if c[1] == best[1])
-            zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), len(cands))
+            run = kept
+            zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), len(cands) + (start.kind == "map"))
             kept = self._zoomout_kept(zo, run)
             yield ZoomOutJudged("zoomout", "ZoomOut kept" if kept else "the run kept", 0.0, run_map=run[3].xy,
                                 run_state=run[2], zoomout_maps=zo[3].both(), run_confidence=run[4].value, zoomout_confidence=zo[4].value,
@@ -436,11 +438,14 @@ class _Matcher:
 
     def _zoomout_applies(self, start) -> bool:
         """ZoomOut is a candidate beside the runs (:mod:`icskm_core.zoomout`, from :meth:`_zoomout_start`) after a
-        landmark start (``init="landmarks"``) with ``Options.landmark_zoomout``, and after an automatic start with
+        landmark start (``init="landmarks"``) with ``Options.landmark_zoomout``, after a warm start with landmarks
+        (a map given, the studio's loop) with ``Options.warm_zoomout``, and after an automatic start with
         ``Options.auto_zoomout``."""
         o = self.options
         if start.kind == "landmarks" and start.C is not None:
             return o.landmark_zoomout
+        if start.kind == "map":
+            return o.warm_zoomout and self.anchors is not None
         return o.auto_zoomout and isinstance(self.init, str) and self.init == "auto"
 
     def _zoomout_start(self, start, run) -> np.ndarray:

@@ -171,3 +171,35 @@ def test_auto_zoomout_judges_zoomout_against_the_automatic_run(blob_pair, monkey
     assert judged[0].run_state is run_state
     np.testing.assert_array_equal(res.p2p_xy, judged[0].zoomout_maps[0] if judged[0].kept else run_state.p2p_xy)
     assert [r["kind"] for r in res.init_info["restarts"]] == ["run", ZOOMOUT_KIND]
+
+
+@pytest.mark.parametrize("margin", [float("-inf"), float("inf")])
+def test_a_warm_start_with_landmarks_gets_zoomout_from_the_map_it_keeps(blob_pair, monkeypatch, margin):
+    """The studio's loop (a map given, landmarks added): with ``warm_zoomout`` ZoomOut begins at the candidate
+    the warm start keeps (the run, or the map given, refined) and is judged against it; the result is the map
+    the event says was kept.  Off, or with no landmarks, there is no ZoomOut."""
+    import icskm_core.pipeline as P
+
+    monkeypatch.setattr(P, "ZOOMOUT_MARGIN", margin)
+    X, Y = blob_pair
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, other_way=False, warm_zoomout=False)
+    given = match(X, Y, o, cache=False, parallel=False).p2p_xy
+    src = np.random.default_rng(3).choice(X.n_vertices, 4, replace=False)
+    lm = np.stack([src, src], 1)
+    for options, landmarks in ((o, lm), (replace(o, warm_zoomout=True), None)):
+        events = []
+        match(X, Y, options, landmarks=landmarks, init=given, cache=False, parallel=False, progress=events.append)
+        assert not [e for e in events if isinstance(e, P.ZoomOutJudged)]
+    events, starts = [], []
+    real_start = P._Matcher._zoomout_start
+    monkeypatch.setattr(P._Matcher, "_zoomout_start",
+                        lambda self, start, run: starts.append(run[3].xy.copy()) or real_start(self, start, run))
+    res = match(X, Y, replace(o, warm_zoomout=True), landmarks=lm, init=given, cache=False, parallel=False,
+                progress=events.append)
+    judged = [e for e in events if isinstance(e, P.ZoomOutJudged)]
+    assert len(judged) == 1 and judged[0].kept == (margin < 0)
+    np.testing.assert_array_equal(starts[0], judged[0].run_map)  # ZoomOut began at the candidate judged against
+    np.testing.assert_array_equal(res.p2p_xy, judged[0].zoomout_maps[0] if judged[0].kept else judged[0].run_map)
+    kinds = [r["kind"] for r in res.init_info["restarts"]]
+    assert kinds[-1] == ZOOMOUT_KIND and P.GIVEN_KIND in kinds
+    assert np.all(res.p2p_xy[src] == src)  # the landmarks still hold

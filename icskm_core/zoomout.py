@@ -14,9 +14,10 @@ the landmarks in every search (their features) and pinned.  Up to
 projection is the exact mass-weighted sum (ZoomOut as published, and as
 pyFM runs it); on larger meshes it is an area-weighted sample, and the
 projection gives each vertex's mass to its nearest sample vertex (a Voronoi
-quadrature).  k grows by :data:`STEP` = 10 where the paper and pyFM grow
-it by 5; both constants were set for time at stop 25, at the same accuracy
-within a few tenths of a point (the figures at :data:`SAMPLES`).  Each step is one nearest-neighbour search
+quadrature: on TOSCA cat0 -> cat6 from an automatic run's map, an 8000-vertex
+sample of the 27,894 (the target searched whole) scored 65.1 / 93.6 % within
+0.025 / 0.05, refined, against 65.5 / 93.8 on every vertex and 33.0 / 77.9 with
+the sample's own masses as a Monte-Carlo sum; ad hoc, stop 24).  Each step is one nearest-neighbour search
 (the inverted file of :mod:`icskm_core.nn` unless told), and the last step's
 map is the dense map.
 
@@ -50,20 +51,18 @@ from .icskm import map_from_C
 
 __all__ = ["ZoomOutStep", "zoomout_iter", "zoomout", "SAMPLES", "STEP"]
 
-#: at most this many source and target vertices in the steps: a larger source is an area-weighted sample with
-#: the Voronoi quadrature above, a larger target a uniform sample; the dense map at the end searches every
-#: vertex.  60,000 until stop 25 (every vertex of every development mesh); 8,000 since, with STEP = 10.  On the
-#: landmark subsets (12 pairs, 3 to 50 landmarks, 60 cells; BENCHMARKS.md, *Landmark starts: ZoomOut beside
-#: the runs*): % within 0.025 / 0.05 pooled 85.7 / 97.4 against 86.1 / 97.4 with the constants before; left one
-#: class out, the constants before win every class by 0.1 to 0.3 points (the mean of the two thresholds), and
-#: these are shipped for time: ZoomOut's steps took 2.1 to 2.8 s on david0 -> david12 (52,565 vertices)
-#: against about 30 s.  A 5000-vertex sample before stop 22 had the Monte-Carlo sum instead, and cost horse0
-#: -> horse10 from 5 landmarks 81.2 / 98.7 against 98.7 / 99.8 on every vertex; the quadrature is what makes a
-#: sample this small usable (cat0 -> cat6 from an automatic run's map, 8000 of 27,894 vertices: 65.1 / 93.6
-#: against 65.5 / 93.8 on every vertex and 33.0 / 77.9 with the Monte-Carlo sum; ad hoc, stop 24)
-SAMPLES = 8_000
-#: growth of k per step: 10 since stop 25 (ZoomOut's and pyFM's usual 5 until then; measured with SAMPLES above)
-STEP = 10
+#: at most this many source and target vertices in the steps: every vertex of a mesh up to that size (TOSCA's
+#: david, 52,565 vertices, included).  Until stop 24 a sample weighed itself by its own masses; a 5000-vertex
+#: sample then (the size before stop 22) estimated a 200 x 200 projection with a Monte-Carlo error of about
+#: sqrt(200 / 5000) = 0.2 of a row and quantised the images to 5000 target points: horse0 -> horse10 from 5
+#: landmarks, refined, 81.2 / 98.7 % within 0.025 / 0.05 against 98.7 / 99.8 with every vertex (BENCHMARKS.md,
+#: *Landmark starts*).  A larger source now gets the Voronoi quadrature above (the pipeline passes its
+#: vertices).  Searching every vertex of a larger target instead of a sample was tried at stop 24 and not kept:
+#: david0 -> david12 with the target at 123,797 vertices, 5 landmarks, ZoomOut 66.9 s against 41.4 s, both
+#: 100 % within 0.025 after the refinement (two runs at a time)
+SAMPLES = 60_000
+#: growth of k per step (ZoomOut's and pyFM's usual step)
+STEP = 5
 
 
 @dataclass(frozen=True)

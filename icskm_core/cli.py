@@ -81,7 +81,8 @@ def _add_algorithm_args(p):
                    help="runs of the iterations with seeds seed, seed+1, ...; the smoothest map is kept (default 1)")
     g.add_argument("--polish", type=_nonneg_int, help="iterations of bijective refinement of the final maps (0: none)")
     g.add_argument("--zoomout", action="store_true", default=None, dest="auto_zoomout",
-                   help="after an automatic start, ZoomOut from the kept run is a candidate beside it (slower)")
+                   help="after an automatic start, or a map given with --init FILE and --landmarks, ZoomOut from the "
+                        "map kept is a candidate beside it (2 to 3 times slower; a landmark start always has it)")
     g.add_argument("--seed", type=int, help="random seed (default 0)")
     g.add_argument("--no-cache", action="store_true", help="do not read or write the cache (eigenpairs, the confidence's distance fields)")
 
@@ -98,6 +99,8 @@ def _options_from_args(a):
         v = getattr(a, name, None)
         if v is not None:
             changes[name] = v
+    if changes.get("auto_zoomout"):
+        changes["warm_zoomout"] = True  # --zoomout: the candidate after every kind of start
     try:
         if "k" in changes:
             o = o.with_k(changes.pop("k"))

@@ -76,9 +76,14 @@ class RunPanel(QtWidgets.QWidget):
         self.restarts.setToolTip("runs of the iterations with seeds seed, seed + 1, ...; the smoothest map is kept")
         self.polish = QtWidgets.QSpinBox(minimum=0, maximum=50)
         self.polish.setToolTip("iterations of the bijective refinement after the last ICSKM iteration (0: none)")
+        self.zoomout = QtWidgets.QCheckBox("ZoomOut candidate (slower)")
+        self.zoomout.setToolTip("after an automatic start, or a run from the map shown with landmarks, ZoomOut from the "
+                                "map kept is a candidate beside it (2 to 3 times the time; a start from landmarks alone "
+                                "always has it): the loop of adding landmarks reaches 95 % within 0.05 on more TOSCA pairs "
+                                "with fewer landmarks, with more falls on the way (BENCHMARKS.md)")
         for label, w in (("k", self.k), ("iterations", self.iters), ("samples", self.samples), ("beta", self.beta),
                          ("kernel", self.kernel), ("method", self.method), ("orientation", self.orient), ("seed", self.seed),
-                         ("restarts", self.restarts), ("polish", self.polish)):
+                         ("restarts", self.restarts), ("polish", self.polish), ("second reading", self.zoomout)):
             form.addRow(label, w)
         h = QtWidgets.QHBoxLayout()
         self.run_button = QtWidgets.QPushButton("Run ICSKM")
@@ -114,6 +119,7 @@ class RunPanel(QtWidgets.QWidget):
         self.seed.setValue(o.seed)
         self.restarts.setValue(o.restarts)
         self.polish.setValue(o.polish)
+        self.zoomout.setChecked(o.auto_zoomout or o.warm_zoomout)
         self._base = o
 
     def options(self) -> Options:
@@ -121,7 +127,8 @@ class RunPanel(QtWidgets.QWidget):
         return replace(self._base.with_k(self.k.value()), iters=self.iters.value(), samples=self.samples.value(),
                        beta=self.beta.value(), kernel=parse_kernel(self.kernel.text()), method=self.method.currentText(),
                        orientation_filter=self.orient.isChecked(), seed=self.seed.value(),
-                       restarts=self.restarts.value(), polish=self.polish.value())
+                       restarts=self.restarts.value(), polish=self.polish.value(),
+                       auto_zoomout=self.zoomout.isChecked(), warm_zoomout=self.zoomout.isChecked())
 
     def set_busy(self, busy: bool) -> None:
         self.run_button.setEnabled(not busy)

@@ -79,6 +79,30 @@ def test_restarts_arrive_as_frames_and_the_kept_run_is_shown(window, qtbot):
     np.testing.assert_array_equal(window.session.p2p_yx, frames[-1].p2p_yx)
 
 
+def test_the_zoomout_box_adds_the_candidate_to_a_run_from_the_map_shown(window, qtbot):
+    """Ticked by a click, the panel's *ZoomOut candidate* box asks for ZoomOut after an automatic start and after
+    a run from the map shown (the studio's loop); the second run, warm-started with the demo's landmarks, makes it."""
+    _run(window, qtbot)  # from the demo's landmarks (the paper preset: no ZoomOut)
+    box = window.run_panel.zoomout
+    assert not box.isChecked() and not window.run_panel.options().warm_zoomout
+    from qtpy import QtWidgets
+
+    window.tabs.setCurrentWidget(window.run_panel)  # the Run tab, where the box is
+    qtbot.waitUntil(box.isVisible)
+    opt = QtWidgets.QStyleOptionButton()
+    box.initStyleOption(opt)
+    tick = box.style().subElementRect(QtWidgets.QStyle.SubElement.SE_CheckBoxIndicator, opt, box).center()
+    qtbot.mouseClick(box, QtCore.Qt.MouseButton.LeftButton, pos=tick)  # on the box itself, as a user clicks
+    o = window.run_panel.options()
+    assert box.isChecked() and o.auto_zoomout and o.warm_zoomout
+    seen, real = [], window.status.setText
+    window.status.setText = lambda text: (seen.append(text), real(text))[1]
+    _run(window, qtbot)
+    assert any(t.startswith("zoomout: k ") for t in seen) and "done" in window.status.text()
+    window.run_panel.preset.setCurrentText("default")
+    assert not window.run_panel.zoomout.isChecked()  # a preset's own setting: off in every preset
+
+
 def test_frame_labels():
     from app.engine import frame_count, iteration_label
     from icskm_core import Options

@@ -50,12 +50,21 @@ def test_match_then_eval(pair, capsys, tmp_path):
 
 def test_zoomout_flag_adds_the_candidate_to_an_automatic_match(pair, capsys, tmp_path):
     rep = tmp_path / "r.json"
+    lm_file = tmp_path / "lm.txt"
+    lm_file.write_text("".join(f"{i} {i}\n" for i in (3, 40, 90, 200)))
     code, _, err = _run(capsys, "match", pair / "a.off", pair / "b.off", "-o", tmp_path / "m.txt", "--zoomout",
                         "--k", 30, "--iters", 5, "--samples", 300, "--report", rep)
     assert code == 0, err
     report = json.loads(rep.read_text())
-    assert report["parameters"]["auto_zoomout"] is True
+    assert report["parameters"]["auto_zoomout"] is True and report["parameters"]["warm_zoomout"] is True
     assert "zoomout" in report["timings"]
+    # a warm start from that map with landmarks gets the candidate too, and only with the flag
+    for flag, expected in (([], False), (["--zoomout"], True)):
+        code, _, err = _run(capsys, "match", pair / "a.off", pair / "b.off", "-o", tmp_path / "w.txt", "--init",
+                            tmp_path / "m.txt", "--landmarks", lm_file, *flag, "--k", 30, "--iters", 5, "--samples", 300,
+                            "--report", rep)
+        assert code == 0, err
+        assert ("zoomout" in json.loads(rep.read_text())["timings"]) == expected
 
 
 def test_eval_of_ground_truth_is_zero(pair, capsys, tmp_path):

@@ -420,13 +420,12 @@ class _Matcher:
             if self.scored:
                 cands.append((yield from self._candidate(run, _RunMaps(last), last, len(start.alternatives))))
                 best = self._keep(cands)
-        kept = None if best is None else next(c for c in cands if c[1] == best[1])
+        run = None if best is None else next(c for c in cands if c[1] == best[1])  # the candidate kept, scored
         if start.kind == "map":
             refined = yield from self._refine_given(start.p2p, len(cands))
-            if self._given_kept(refined, kept):
-                best, kept = refined[:5], refined
+            if self._given_kept(refined, run):
+                best, run = refined[:5], refined
         if self._zoomout_applies(start) and best is not None:
-            run = kept
             zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), len(cands) + (start.kind == "map"))
             kept = self._zoomout_kept(zo, run)
             yield ZoomOutJudged("zoomout", "ZoomOut kept" if kept else "the run kept", 0.0, run_map=run[3].xy,

@@ -86,6 +86,19 @@ def write_json(path, obj) -> None:
     atomic_write_text(path, json.dumps(obj, indent=1) + "\n")
 
 
+def option_overrides(settings: list[str]) -> dict:
+    """``--set FIELD=VALUE`` arguments as a dict of Options fields: each value an int, else a float, else the text."""
+    def value(text: str):
+        for kind in (int, float):
+            try:
+                return kind(text)
+            except ValueError:
+                pass
+        return text
+
+    return {f: value(v) for f, v in (x.split("=", 1) for x in settings)}
+
+
 def read_rows(path, key) -> dict:
     """The rows a benchmark stored one JSON per line in ``path`` (a resumable run), by ``key(row)``."""
     path = Path(path)

@@ -30,7 +30,7 @@ from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, read_rows, run_rows, write_json  # noqa: E402
+from _common import data_dir, machine, option_overrides, read_rows, run_rows, write_json  # noqa: E402
 
 RIGHT = 80.0  # % within 0.05 for a map to count as right
 THRESHOLDS = tuple(round(0.3 + 0.05 * i, 2) for i in range(11))
@@ -177,10 +177,7 @@ def main() -> None:
                     help="with only max_runs overridden: take the rows of LABEL whose single run was confident "
                          "(adaptive effort stops after a confident first run, so the result is that run)")
     a = ap.parse_args()
-    overrides = {}
-    for kv in a.set:
-        k, v = kv.split("=", 1)
-        overrides[k] = int(v) if v.isdigit() else float(v) if v.replace(".", "", 1).isdigit() else v
+    overrides = option_overrides(a.set)
     label = a.label or "_".join([a.preset] + [f"{k}-{v}" for k, v in overrides.items()])
     out = Path(a.out)
     folder = out / "confidence"

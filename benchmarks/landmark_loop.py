@@ -30,7 +30,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, write_json  # noqa: E402
+from _common import data_dir, machine, option_overrides, write_json  # noqa: E402
 
 
 def _kept(res) -> str | None:
@@ -40,16 +40,6 @@ def _kept(res) -> str | None:
         return None
     row = rows[kept]
     return row.get("kind", "run") if row.get("kind", "run") != "run" else f"run {kept + 1}"
-
-
-def _value(text: str):
-    """An ``--set`` value: an int, else a float, else the text."""
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
 
 
 def run_pair(task: dict) -> dict:
@@ -103,7 +93,7 @@ def main() -> None:
                     help="override an Options field of the preset (a number, or 0/1 for a flag); repeatable")
     ap.add_argument("--tag", default="", help="write to OUT/landmark_loop_TAG (another setting, kept apart)")
     a = ap.parse_args()
-    overrides = {f: _value(v) for f, v in (x.split("=", 1) for x in a.set)}
+    overrides = option_overrides(a.set)
     root = data_dir() / a.data
     out = Path(a.out) / ("landmark_loop" + "".join(f"_{x}" for x in (a.tag, a.variant) if x))
     out.mkdir(parents=True, exist_ok=True)

@@ -426,7 +426,8 @@ class _Matcher:
             if self._given_kept(refined, run):
                 best, run = refined[:5], refined
         if self._zoomout_applies(start) and best is not None:
-            zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), len(cands) + (start.kind == "map"))
+            n_scored = len(cands) + (start.kind == "map")  # the runs, and the map given, refined, when there is one
+            zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), n_scored)
             kept = self._zoomout_kept(zo, run)
             yield ZoomOutJudged("zoomout", "ZoomOut kept" if kept else "the run kept", 0.0, run_map=run[3].xy,
                                 run_state=run[2], zoomout_maps=zo[3].both(), run_confidence=run[4].value, zoomout_confidence=zo[4].value,

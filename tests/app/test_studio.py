@@ -14,7 +14,7 @@ pytestmark = pytest.mark.gui
 if not os.environ.get("DISPLAY"):
     pytest.skip("no X display (run the suite through scripts/test, which starts Xvfb)", allow_module_level=True)
 
-from qtpy import QtCore  # noqa: E402
+from qtpy import QtCore, QtWidgets  # noqa: E402
 
 from app.model import Session, demo_paths  # noqa: E402
 from app.window import StudioWindow  # noqa: E402
@@ -85,8 +85,6 @@ def test_the_zoomout_box_adds_the_candidate_to_a_run_from_the_map_shown(window, 
     _run(window, qtbot)  # from the demo's landmarks (the paper preset: no ZoomOut)
     box = window.run_panel.zoomout
     assert not box.isChecked() and not window.run_panel.options().warm_zoomout
-    from qtpy import QtWidgets
-
     window.tabs.setCurrentWidget(window.run_panel)  # the Run tab, where the box is
     qtbot.waitUntil(box.isVisible)
     opt = QtWidgets.QStyleOptionButton()

@@ -18,6 +18,7 @@ Usage:
          [--counts 3,5,10,20,50] [--weights 0,1] [--widths 0.1] [--rule fixed|count] [--preset default] [--pyfm] [--jobs 2]
          [--tag wide]  (OUT/landmark_counts_wide: another set of pairs, kept apart)
          [--variant remeshed]  (OUT/landmark_counts_remeshed: the target from stress_set.py)
+         [--set FIELD=VALUE ...]  (an option of the preset changed in every ICSKM run; give it a --tag)
 
 With ``--variant`` (one of ``stress_set.py``'s: remeshed, coarse, fine,
 noisy, moved) the target is the stress set's rewritten one (``OUT/stress/``,
@@ -35,7 +36,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, run_resumable, write_json  # noqa: E402
+from _common import data_dir, machine, option_overrides, run_resumable, write_json  # noqa: E402
 
 
 def _landmarks(n_vertices: int, key: str, most: int = 50):
@@ -74,7 +75,7 @@ def run_one(task: dict) -> dict:
             w, width, rule = setting(task)
             # one run from the landmarks' own start (max_runs=1): the figures are the landmarks' doing
             o = replace(PRESETS[task["preset"]], landmark_weight=w, landmark_width=width or 0.05,
-                        landmark_rule=rule if rule != "-" else "fixed", max_runs=1)
+                        landmark_rule=rule if rule != "-" else "fixed", max_runs=1, **task.get("overrides", {}))
             seen = _Candidates()
             r = match(X, Y, o, landmarks=pairs, init="landmarks", parallel=False, progress=seen)
             p2p_xy, p2p_yx = r.p2p_xy, r.p2p_yx
@@ -230,6 +231,8 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--tag", default="", help="write to OUT/landmark_counts_TAG (another set of pairs, e.g. wide)")
     ap.add_argument("--variant", default=None, help="a stress_set.py variant of the target (remeshed, coarse, ...)")
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="override an option of the preset in every ICSKM run (with --tag: its rows kept apart)")
     a = ap.parse_args()
     root = data_dir() / a.data
     pairs_file = Path(a.pairs) if a.pairs else root / "pairs.txt"
@@ -245,6 +248,10 @@ def main() -> None:
             if a.pyfm:
                 tasks.append({**base, "method": "pyfm-zoomout", "preset": "-", "weight": 0.0, "width": 0.0, "rule": "-"})
     tasks = list({row_key(t): t for t in tasks}.values())  # weight 0 is one setting whatever the width
+    overrides = option_overrides(a.set)
+    for t in tasks:
+        if t["method"] == "icskm" and overrides:
+            t["overrides"] = overrides
     if a.variant:
         from stress_set import variant_folder
 

@@ -24,6 +24,7 @@ same landmarks (``bench.pyfm_zoomout``).  Rows go to
 ``OUT/cross_person_lm<K>/``.
 
 Usage: python benchmarks/cross_person.py OUT_DIR [--pairs N] [--preset default] [--jobs 2] [--landmarks K [--pyfm]]
+       [--set FIELD=VALUE ... --tag NAME]  (an option of the preset changed in every ICSKM run, its rows kept apart)
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, run_resumable, write_json  # noqa: E402
+from _common import data_dir, machine, option_overrides, run_resumable, write_json  # noqa: E402
 
 #: a map is right when the median error at the 36 landmarks is below this (sqrt(area) units; the landmarks
 #: are placed by hand on two people, so even the truth is not 0)
@@ -101,6 +102,7 @@ def given_landmarks(task: dict, n: int = 36):
 
 def run_one(task: dict) -> dict:
     import time
+    from dataclasses import replace
 
     import numpy as np
     from threadpoolctl import threadpool_limits
@@ -122,7 +124,7 @@ def run_one(task: dict) -> dict:
         if task.get("method", "icskm") == "pyfm-zoomout":
             p2p = pyfm_zoomout(X, Y, pairs)
         else:
-            r = match(X, Y, PRESETS[task["preset"]], landmarks=pairs, init="landmarks" if len(given) else "auto",
+            r = match(X, Y, replace(PRESETS[task["preset"]], **task.get("overrides", {})), landmarks=pairs, init="landmarks" if len(given) else "auto",
                       parallel=False, inverse=False, progress=seen)
             p2p = r.p2p_xy
         seconds = time.perf_counter() - t
@@ -170,11 +172,16 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--landmarks", type=int, default=0, help="match from K of the 36 named points, score the others")
     ap.add_argument("--pyfm", action="store_true", help="with --landmarks: pyFM's ZoomOut from the same landmarks too")
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="override an option of the preset in every ICSKM run (with --tag: its rows kept apart)")
+    ap.add_argument("--tag", default="", help="write to OUT/cross_person[_lmK]_TAG")
     a = ap.parse_args()
+    overrides = option_overrides(a.set)
     methods = ["icskm"] + (["pyfm-zoomout"] if a.pyfm and a.landmarks else [])
     tasks = [{"source": s, "target": t, "preset": a.preset if m == "icskm" else "-", "landmarks": a.landmarks,
-              "method": m} for s, t in pairs_drawn(a.pairs) for m in methods]
-    out = Path(a.out) / ("cross_person" + (f"_lm{a.landmarks}" if a.landmarks else ""))
+              "method": m, **({"overrides": overrides} if overrides and m == "icskm" else {})}
+             for s, t in pairs_drawn(a.pairs) for m in methods]
+    out = Path(a.out) / ("cross_person" + (f"_lm{a.landmarks}" if a.landmarks else "") + (f"_{a.tag}" if a.tag else ""))
     out.mkdir(parents=True, exist_ok=True)
     rows_file = out / "rows.jsonl"
     done = run_resumable(run_one, tasks, a.jobs, rows_file, row_key,

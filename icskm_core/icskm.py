@@ -134,10 +134,6 @@ class Options:
         studio's loop): ZoomOut from the candidate kept (the run, or the map
         given, refined), refined, kept by the same rule.  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
-    zoomout_landmark_weight : float or None
-        The landmark features' weight in ZoomOut's own searches (its steps
-        and its last dense map); None: ``landmark_weight``.  The runs and
-        every refinement keep ``landmark_weight``.
     other_way : bool
         After an automatic start whose map is below
         :data:`~icskm_core.confidence.OTHER_WAY`, the pair is matched the
@@ -175,7 +171,6 @@ class Options:
     landmark_zoomout: bool = False
     auto_zoomout: bool = False
     warm_zoomout: bool = False
-    zoomout_landmark_weight: float | None = None
     other_way: bool = False
     polish: int = 0
     seed: int = 0
@@ -202,10 +197,6 @@ class Options:
             raise ValueError(f"beta must be a non-negative number, got {self.beta!r}")
         if not (np.isfinite(self.landmark_weight) and self.landmark_weight >= 0):
             raise ValueError(f"landmark_weight must be a non-negative number, got {self.landmark_weight!r}")
-        if self.zoomout_landmark_weight is not None and not (np.isfinite(self.zoomout_landmark_weight)
-                                                             and self.zoomout_landmark_weight >= 0):
-            raise ValueError(f"zoomout_landmark_weight must be None or a non-negative number, "
-                             f"got {self.zoomout_landmark_weight!r}")
         if not (np.isfinite(self.landmark_width) and self.landmark_width > 0):
             raise ValueError(f"landmark_width must be a positive number, got {self.landmark_width!r}")
         if self.k_start is not None and not (1 <= self.k_start <= self.k):

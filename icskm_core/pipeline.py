@@ -463,11 +463,8 @@ class _Matcher:
         """ZoomOut from ``C0`` (one ``zoomout`` phase per size of k), refined as a given map is
         (:meth:`_refine_given`) and scored like a run."""
         o = self.options
-        anchors = self.anchors
-        if anchors is not None and o.zoomout_landmark_weight is not None:
-            anchors = replace(anchors, weight=o.zoomout_landmark_weight)  # ZoomOut's searches only
         for st in zoomout_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, C0, k=o.k, seed=o.seed,
-                               anchors=anchors, dense_nn=o.dense_nn, V_x=self.mesh_x.V):
+                               anchors=self.anchors, dense_nn=o.dense_nn, V_x=self.mesh_x.V):
             yield Phase("zoomout", f"k {st.k}/{st.k_final}", st.seconds)
         return (yield from self._refine_given(st.p2p_xy, run, ZOOMOUT_KIND))
 

@@ -166,3 +166,10 @@ def replace_block(begin: str, end: str, block: str, what: str) -> None:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
     atomic_write_text(path, text)
     print(f"wrote the {what} block of {path}")
+
+
+def kept_kind(init_info: dict) -> str:
+    """The kind of the candidate a match kept (``"run"``, ZoomOut's, the map given's, ...), from its
+    ``init_info``: the scored candidate whose run number is ``kept_run`` (a run when nothing says otherwise)."""
+    kept = init_info.get("kept_run")
+    return next((c["kind"] for c in init_info.get("restarts", []) if c.get("run") == kept), "run")

@@ -35,7 +35,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, option_overrides, run_resumable, write_json  # noqa: E402
+from _common import data_dir, kept_kind, machine, option_overrides, run_resumable, write_json  # noqa: E402
 
 #: a map is right when the median error at the 36 landmarks is below this (sqrt(area) units; the landmarks
 #: are placed by hand on two people, so even the truth is not 0)
@@ -141,7 +141,7 @@ def run_one(task: dict) -> dict:
         # engine's cues: the keep rule can be replayed (landmark_counts.zoomout_rules)
         cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
         cands = {c["kind"]: {q: c.get(q) for q in cues} for c in r.init_info["restarts"]}
-        extra = {"candidates": {}, "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run"}
+        extra = {"candidates": {}, "kept": "zoomout" if kept_kind(r.init_info) == ZOOMOUT_KIND else "run"}
         for name, kind, p in (("run", "run", seen.run_map()), ("zoomout", ZOOMOUT_KIND, seen.zoomout)):
             e = np.diag(landmark_errors(p))[scored]
             extra["candidates"][name] = {"median": float(np.median(e)), "within_0.05": float(100 * np.mean(e < 0.05)),

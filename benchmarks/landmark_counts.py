@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, option_overrides, run_resumable, write_json  # noqa: E402
+from _common import data_dir, kept_kind, machine, option_overrides, run_resumable, write_json  # noqa: E402
 
 
 def _landmarks(n_vertices: int, key: str, most: int = 50):
@@ -93,7 +93,7 @@ def run_one(task: dict) -> dict:
                                             **scored["run"]},
                                     "zoomout": {"summary": summarise(err(seen.zoomout)),
                                                 **scored[ZOOMOUT_KIND]}},
-                     "kept": "zoomout" if r.init_info.get("kept_run") == 1 else "run", "timings": r.timings,
+                     "kept": "zoomout" if kept_kind(r.init_info) == ZOOMOUT_KIND else "run", "timings": r.timings,
                      "zoomout_from": ZOOMOUT_FROM, "zoomout_k0": ZOOMOUT_K0 if ZOOMOUT_FROM == "run" else 20}
     exact = float(np.mean(p2p_xy[lm] == truth[lm]))
     exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[truth[lm]] == lm))

@@ -173,3 +173,15 @@ def test_auto_zoomout_replays_the_keep_rule_leave_one_class_out():
         assert v["kept"] == 2, (c, v)  # the two pairs where ZoomOut is both better and more confident
         assert v["chosen"] == (85.0, 85.0) and v["without"] == (80.0, 80.0)
     assert out["pooled"]["-inf/inf"] == (75.0, 75.0)  # kept always: half the pairs lose 20 points
+
+
+def test_the_kept_candidate_is_read_from_its_run_number_not_its_place():
+    """After two runs the ZoomOut candidate is the third scored one: a script that took run 1 to be ZoomOut
+    mislabelled a map from the second run (``cross_person.py --landmarks``, adaptive effort)."""
+    from _common import kept_kind
+
+    restarts = [{"run": 0, "kind": "run"}, {"run": 1, "kind": "run"}, {"run": 2, "kind": "zoomout, refined"}]
+    assert kept_kind({"restarts": restarts, "kept_run": 2}) == "zoomout, refined"
+    assert kept_kind({"restarts": restarts, "kept_run": 1}) == "run"
+    assert kept_kind({"restarts": restarts[:1] + [{"run": 1, "kind": "zoomout, refined"}], "kept_run": 1}) == "zoomout, refined"
+    assert kept_kind({}) == "run"  # a single run: nothing scored

@@ -125,7 +125,7 @@ def run_one(task: dict) -> dict:
             p2p = pyfm_zoomout(X, Y, pairs)
         else:
             r = match(X, Y, replace(PRESETS[task["preset"]], **task.get("overrides", {})), landmarks=pairs, init="landmarks" if len(given) else "auto",
-                      parallel=False, inverse=False, progress=seen)
+                      parallel=False, progress=seen)
             p2p = r.p2p_xy
         seconds = time.perf_counter() - t
         fields = landmark_fields(Y, py)  # (n_y, 36)
@@ -134,6 +134,13 @@ def run_one(task: dict) -> dict:
             return fields[np.asarray(p2p)[px]]
 
         D = landmark_errors(p2p)
+        residual = None
+        if r is not None:  # beside the confidence, as confidence_calibration.py stores it
+            from icskm_core.refine import pullback_residual
+            from icskm_core.spectrum import compute_spectra
+
+            sx, sy = compute_spectra([X, Y], 50, parallel=False)
+            residual = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, r.p2p_xy, r.p2p_yx)
     scored = np.setdiff1d(np.arange(len(px)), given)  # the landmarks given are not scored
     extra = {}
     if r is not None and seen.zoomout is not None:
@@ -155,7 +162,7 @@ def run_one(task: dict) -> dict:
             "errors_mirrored": mirrored.tolist(), "median": med, "median_mirrored": med_m, "verdict": verdict,
             "within_0.05": float(100 * np.mean(straight < 0.05)), "within_0.1": float(100 * np.mean(straight < 0.1)),
             "confidence": c.value if c else None, "flagged": bool(c.low) if c else None,
-            "confidence_parts": c.parts if c else None,
+            "confidence_parts": c.parts if c else None, "pullback_residual": residual,
             "init": {k: r.init_info.get(k) for k in ("alternative_kinds", "restarts", "kept_run")} if r else None,
             "timings": r.timings if r else None, "seconds": seconds, **extra}
 

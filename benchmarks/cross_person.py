@@ -124,8 +124,9 @@ def run_one(task: dict) -> dict:
         if task.get("method", "icskm") == "pyfm-zoomout":
             p2p = pyfm_zoomout(X, Y, pairs)
         else:
-            r = match(X, Y, replace(PRESETS[task["preset"]], **task.get("overrides", {})), landmarks=pairs, init="landmarks" if len(given) else "auto",
-                      parallel=False, progress=seen)
+            o = replace(PRESETS[task["preset"]], **task.get("overrides", {}))
+            r = match(X, Y, o, landmarks=pairs, init="landmarks" if len(given) else "auto", parallel=False,
+                      progress=seen)
             p2p = r.p2p_xy
         seconds = time.perf_counter() - t
         fields = landmark_fields(Y, py)  # (n_y, 36)

@@ -173,3 +173,13 @@ def kept_kind(init_info: dict) -> str:
     ``init_info``: the scored candidate whose run number is ``kept_run`` (a run when nothing says otherwise)."""
     kept = init_info.get("kept_run")
     return next((c["kind"] for c in init_info.get("restarts", []) if c.get("run") == kept), "run")
+
+
+def map_residual(X, Y, p2p_xy, p2p_yx) -> float:
+    """The pullback residual a benchmark row stores beside a map's confidence (``refine.pullback_residual`` on
+    the pair's first 50 eigenpairs, the same in every script so that their rows compare)."""
+    from icskm_core.refine import pullback_residual
+    from icskm_core.spectrum import compute_spectra
+
+    sx, sy = compute_spectra([X, Y], 50, parallel=False)
+    return pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, p2p_xy, p2p_yx)

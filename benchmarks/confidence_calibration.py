@@ -30,7 +30,7 @@ from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, option_overrides, read_rows, run_rows, write_json  # noqa: E402
+from _common import data_dir, machine, map_residual, option_overrides, read_rows, run_rows, write_json  # noqa: E402
 
 RIGHT = 80.0  # % within 0.05 for a map to count as right
 THRESHOLDS = tuple(round(0.3 + 0.05 * i, 2) for i in range(11))
@@ -70,8 +70,6 @@ def run_one(task: dict) -> dict:
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
     from icskm_core.io import read_map
     from icskm_core.pipeline import match
-    from icskm_core.refine import pullback_residual
-    from icskm_core.spectrum import compute_spectra
 
     with threadpool_limits(1):
         X, Y = read_mesh(task["source"]), read_mesh(task["target"])
@@ -82,8 +80,7 @@ def run_one(task: dict) -> dict:
         truth = np.arange(X.n_vertices) if task["truth"] is None else read_map(task["truth"], X.n_vertices, Y.n_vertices)
         pts = ProtocolSamples.for_mesh(X).points
         s = summarise(geodesic_errors(Y, r.p2p_xy, truth[pts], pts))
-        sx, sy = compute_spectra([X, Y], 50, parallel=False)
-        residual = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, r.p2p_xy, r.p2p_yx)
+        residual = map_residual(X, Y, r.p2p_xy, r.p2p_yx)
         from icskm_core.confidence import IsometryProbe
 
         absolute = IsometryProbe(X, Y, seed=o.seed).kept(r.p2p_xy, stretch=0.0)  # the rule without the stretch

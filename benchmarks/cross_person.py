@@ -35,7 +35,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, kept_kind, machine, option_overrides, run_resumable, write_json  # noqa: E402
+from _common import data_dir, kept_kind, machine, map_residual, option_overrides, run_resumable, write_json  # noqa: E402
 
 #: a map is right when the median error at the 36 landmarks is below this (sqrt(area) units; the landmarks
 #: are placed by hand on two people, so even the truth is not 0)
@@ -135,13 +135,7 @@ def run_one(task: dict) -> dict:
             return fields[np.asarray(p2p)[px]]
 
         D = landmark_errors(p2p)
-        residual = None
-        if r is not None:  # beside the confidence, as confidence_calibration.py stores it
-            from icskm_core.refine import pullback_residual
-            from icskm_core.spectrum import compute_spectra
-
-            sx, sy = compute_spectra([X, Y], 50, parallel=False)
-            residual = pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, r.p2p_xy, r.p2p_yx)
+        residual = None if r is None else map_residual(X, Y, r.p2p_xy, r.p2p_yx)  # beside the confidence
     scored = np.setdiff1d(np.arange(len(px)), given)  # the landmarks given are not scored
     extra = {}
     if r is not None and seen.zoomout is not None:

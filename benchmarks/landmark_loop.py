@@ -30,16 +30,16 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, option_overrides, write_json  # noqa: E402
+from _common import data_dir, kept_kind, machine, option_overrides, write_json  # noqa: E402
 
 
 def _kept(res) -> str | None:
     """Which candidate a warm start kept: "run 1", "run 2" (the landmarks' own start), "map given, refined"."""
-    rows, kept = res.init_info.get("restarts"), res.init_info.get("kept_run")
-    if not rows or kept is None:
+    kept = res.init_info.get("kept_run")
+    if not res.init_info.get("restarts") or kept is None:
         return None
-    row = rows[kept]
-    return row.get("kind", "run") if row.get("kind", "run") != "run" else f"run {kept + 1}"
+    kind = kept_kind(res.init_info)
+    return kind if kind != "run" else f"run {kept + 1}"
 
 
 def run_pair(task: dict) -> dict:

@@ -12,7 +12,19 @@ import numpy as np
 
 __all__ = ["nearest", "nearest_both"]
 
-_BLOCK_BYTES = 64 * 2**20  # working block of the distance matrix
+#: the working block of the distance matrix.  Small enough to stay in a core's share of the last-level cache
+#: between the GEMM that writes it and the passes that read it (``+= ||d||^2``, ``argmin``): on this project's
+#: 2-core test VM (32 MB L3) 4 MB blocks made ``icskm match david0 david12`` about 1.2 times faster than 64 MB
+#: ones, which spill to memory (BENCHMARKS.md, *Run time*).  Float rounding in the GEMM depends on the blocks,
+#: so a change of this size can move near ties in the maps.
+_BLOCK_BYTES = 4 * 2**20
+#: but never fewer rows than this: a GEMM of a few rows against a large matrix runs at memory speed
+_MIN_ROWS = 64
+
+
+def _block_rows(n_cols: int) -> int:
+    """Query rows per block against ``n_cols`` points (float32 distances)."""
+    return max(_MIN_ROWS, _BLOCK_BYTES // (4 * max(1, n_cols)))
 
 
 def _prep(A):
@@ -35,7 +47,7 @@ def nearest(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
     Q, qq = _prep(queries)
     P, pp = _prep(points)
     out = np.empty(Q.shape[0], np.int64)
-    rows = max(1, _BLOCK_BYTES // (4 * max(1, P.shape[0])))
+    rows = _block_rows(P.shape[0])
     PT = np.ascontiguousarray(P.T)
     Q *= -2.0  # fold the factor into the (smaller) query block: one pass less over D
     for a in range(0, Q.shape[0], rows):
@@ -61,7 +73,7 @@ def nearest_both(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     nn_xy = np.empty(nx, np.int64)
     best_yx = np.full(ny, np.inf, np.float32)
     nn_yx = np.zeros(ny, np.int64)
-    rows = max(1, _BLOCK_BYTES // (4 * max(1, ny)))
+    rows = _block_rows(ny)
     YT = np.ascontiguousarray(Yf.T)
     for a in range(0, nx, rows):
         D = Xf[a : a + rows] @ YT  # (rows, ny)
@@ -124,7 +136,7 @@ def nearest_ivf(queries: np.ndarray, points: np.ndarray, *, n_lists: int | None 
     # the n_probe nearest cells of every query (blocked like `nearest`)
     cc = np.einsum("ij,ij->i", centres, centres)
     probes = np.empty((Q.shape[0], n_probe), np.int64)
-    rows = max(1, _BLOCK_BYTES // (4 * n_lists))
+    rows = _block_rows(n_lists)
     centres_t = -2.0 * centres.T
     for a in range(0, Q.shape[0], rows):
         D = Q[a : a + rows] @ centres_t

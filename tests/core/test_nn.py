@@ -19,6 +19,20 @@ def test_exact_search_matches_brute_force():
     np.testing.assert_array_equal(Q, Q0)  # inputs are not modified
 
 
+def test_exact_search_across_many_blocks_matches_brute_force():
+    """Against 20,000 points a block holds only the floor of query rows: 200 queries span four blocks, and
+    the nearest source row of each point (nearest_both's other direction) is the best over all of them."""
+    from icskm_core.nn import _MIN_ROWS, _block_rows
+
+    rng = np.random.default_rng(2)
+    Q, P = rng.standard_normal((200, 8)), rng.standard_normal((20000, 8))
+    assert _block_rows(len(P)) == _MIN_ROWS < len(Q)
+    np.testing.assert_array_equal(nearest(Q, P), _brute(Q, P))
+    xy, yx = nearest_both(Q, P)
+    np.testing.assert_array_equal(xy, _brute(Q, P))
+    np.testing.assert_array_equal(yx, np.concatenate([_brute(P[a:a + 2000], Q) for a in range(0, len(P), 2000)]))
+
+
 def test_inverted_file_search_on_a_surface_like_embedding():
     # points on a smooth 2-manifold embedded in 40 dimensions, queries near them: like a spectral embedding
     rng = np.random.default_rng(1)

@@ -14,8 +14,8 @@ __all__ = ["nearest", "nearest_both"]
 
 #: the working block of the distance matrix.  Small enough to stay in a core's share of the last-level cache
 #: between the GEMM that writes it and the passes that read it (``+= ||d||^2``, ``argmin``): on this project's
-#: 2-core test VM (32 MB L3) 4 MB blocks made ``icskm match david0 david12`` about 1.2 times faster than 64 MB
-#: ones, which spill to memory (BENCHMARKS.md, *Run time*).  Float rounding in the GEMM depends on the blocks,
+#: 2-core test VM (32 MB L3) 4 MB blocks made ``icskm match david0 david12`` 1.06 to 1.12 times faster than 64 MB
+#: ones, which spill to memory, in the same rounds (BENCHMARKS.md, *Run time*).  Float rounding in the GEMM depends on the blocks,
 #: so a change of this size can move near ties in the maps.
 _BLOCK_BYTES = 4 * 2**20
 #: but never fewer rows than this: a GEMM of a few rows against a large matrix runs at memory speed

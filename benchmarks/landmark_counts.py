@@ -86,36 +86,44 @@ def run_one(task: dict) -> dict:
         s = summarise(err(p2p_xy))
         extra = {}
         if task["method"] != "pyfm-zoomout" and seen.zoomout is not None:
-            # both candidates scored against the truth: any margin of the keep rule can be replayed (zoomout_loco)
-            cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
-            scored = {c["kind"]: {q: c[q] for q in cues} for c in r.init_info["restarts"]}
-            extra = {"candidates": {"run": {"summary": summarise(err(seen.run_map())),
-                                            **scored["run"]},
-                                    "zoomout": {"summary": summarise(err(seen.zoomout)),
-                                                **scored[ZOOMOUT_KIND]}},
+            # every candidate scored against the truth: any keep rule can be replayed (zoomout_rules, run_rules).
+            # "run" is the run ZoomOut started from; with Options.landmark_auto, "runs" holds both runs (the
+            # landmarks' own start, then the automatic start)
+            cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit", "pullback_residual")
+            scored = [{q: c.get(q) for q in cues} | {"kind": c["kind"], "run": c["run"]} for c in r.init_info["restarts"]]
+            runs = [{"summary": summarise(err(seen.maps[c["run"]])), **c} for c in scored if c["kind"] == "run"]
+            zo = next(c for c in scored if c["kind"] == ZOOMOUT_KIND)
+            from_run = next(c for c in runs if c["run"] == seen.zoomout_from)
+            extra = {"candidates": {"run": from_run, "zoomout": {"summary": summarise(err(seen.zoomout)), **zo}},
                      "kept": "zoomout" if kept_kind(r.init_info) == ZOOMOUT_KIND else "run", "timings": r.timings,
                      "zoomout_from": ZOOMOUT_FROM, "zoomout_k0": ZOOMOUT_K0 if ZOOMOUT_FROM == "run" else 20}
+            if len(runs) > 1:
+                extra["candidates"]["runs"] = runs
     exact = float(np.mean(p2p_xy[lm] == truth[lm]))
     exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[truth[lm]] == lm))
     return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds, **extra}
 
 
 class _Candidates:
-    """A match's progress callback that keeps the run's last state and the ZoomOut candidate's map."""
+    """A match's progress callback that keeps each run's last map, the run ZoomOut started from and the ZoomOut
+    candidate's map."""
 
     def __init__(self):
-        self.last = self.zoomout = None
+        self.maps, self.run, self.zoomout, self.zoomout_from = {}, 0, None, None
 
     def __call__(self, ev):
-        from icskm_core.pipeline import Phase, PolishStep
+        import numpy as np
+
+        from icskm_core.pipeline import Phase, PolishStep, RunStarted, ZoomOutJudged
 
         if not isinstance(ev, Phase):
-            self.last = ev
+            self.maps[self.run] = ev.p2p_xy
+        elif isinstance(ev, RunStarted):
+            self.run = ev.run
         elif isinstance(ev, PolishStep) and ev.name == "refine":
             self.zoomout = ev.state.p2p_xy  # the last refine step is the candidate's map
-
-    def run_map(self):
-        return self.last.p2p_xy
+        elif isinstance(ev, ZoomOutJudged):
+            self.zoomout_from = next(r for r, m in self.maps.items() if np.array_equal(m, ev.run_map))
 
 
 def setting(r: dict) -> tuple:

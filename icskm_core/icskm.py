@@ -125,6 +125,13 @@ class Options:
         candidate beside the run, kept unless the run is more confident by
         more than 0.01 (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
+    landmark_auto : bool
+        With a landmark start, the automatic start (its runner-ups
+        dropped), the landmarks pinned and in every search as in any run,
+        is a second run beside the landmarks' own start (so at least two
+        runs whatever ``max_runs`` says); the runs' ranking keeps one and
+        ZoomOut, with ``landmark_zoomout``, starts from it.  Applied by
+        :func:`~icskm_core.pipeline.match_iter`.
     auto_zoomout : bool
         The same after an automatic start: ZoomOut from the kept run's map,
         refined, is a candidate beside it, kept by the same rule.  Applied by
@@ -169,6 +176,7 @@ class Options:
     init_rank: str = "distortion"
     max_runs: int = 1
     landmark_zoomout: bool = False
+    landmark_auto: bool = False
     auto_zoomout: bool = False
     warm_zoomout: bool = False
     other_way: bool = False

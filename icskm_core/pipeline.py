@@ -323,6 +323,8 @@ class _Matcher:
             # a given map starts every run: more runs would start from it again; with 3 landmarks or more, the
             # landmarks' own start is its runner-up (see initial_start)
             self.budget = max(self.n_runs, 1 + self._warm_alternatives())
+        elif self.init == "landmarks" and o.landmark_auto:
+            self.budget = max(self.budget, 2)  # the automatic start, landmarks pinned, runs beside (initial_start)
         # a given map's run is compared with the given map refined (see runs): its confidence is needed
         # and so is the ZoomOut candidate of a landmark start
         self.scored = (self.budget > 1 or not isinstance(self.init, str)
@@ -357,6 +359,15 @@ class _Matcher:
             info["kind"] = "map"
         elif init == "landmarks":
             start, info["kind"] = _init.Start(C=self._landmark_C(), kind="landmarks"), "landmarks"
+            if self.options.landmark_auto:
+                # the automatic start is the landmark start's runner-up, its own runner-ups dropped: from the
+                # landmarks' 20 x 20 map the run begins at k = 20 and keeps that map's coarse errors (TOSCA
+                # david13 -> david12: 92.7 % within 0.05 from 3 to 50 landmarks, 98.0 to 99.7 from the automatic
+                # start with the same landmarks pinned); the runs' ranking chooses (BENCHMARKS.md, *Two starts*)
+                auto, info["auto"] = _init.automatic_start(self.mesh_x, self.mesh_y, sx, sy, seed=self.options.seed,
+                                                           isometry=self._init_isometry(), probe=self.probe,
+                                                           descriptors=self._compared, careful=False)
+                start = replace(start, alternatives=(replace(auto, alternatives=(), kind=AUTO_KIND),))
         else:
             start, auto = _init.automatic_start(self.mesh_x, self.mesh_y, sx, sy, seed=self.options.seed,
                                                 isometry=self._init_isometry(), probe=self.probe,
@@ -375,8 +386,8 @@ class _Matcher:
 
     def runs(self, start):
         """Restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
-        with the next seeds (its probes are random too); after a landmark start, fresh automatic inits too
-        (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6); a warm
+        with the next seeds (its probes are random too); after a landmark start, its runner-up is the automatic
+        start (``Options.landmark_auto``), then fresh automatic inits too (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6); a warm
         start (a given map) starts each run the same way, its runner-up being the landmarks' own start when there
         are 3 or more.  Past ``restarts``, more runs are made only while
         the best run is unsure (:meth:`_unsure`), up to ``max_runs`` (adaptive effort).  Returns the best
@@ -390,7 +401,8 @@ class _Matcher:
                 if not unsure and not runner_up:
                     break
                 log.info("run %d of at most %d: %s", run + 1, self.budget,
-                         f"the best so far is unsure ({best[4].value:.2f})" if unsure else "the init's runner-up start")
+                         f"the best so far is unsure ({best[4].value:.2f})" if unsure else
+                         "the automatic start" if run_start.kind == AUTO_KIND else "the init's runner-up start")
             run_options = replace(o, seed=o.seed + run)
             if run > len(start.alternatives) and isinstance(self.init, str) and self.init in ("auto", "landmarks"):
                 t = time.perf_counter()
@@ -406,7 +418,8 @@ class _Matcher:
                 run_start = _init.Start(p2p=run_start.dense(self.sx, self.sy), kind=run_start.kind)  # its first samples need a map
             if n_runs > 1 or run > 0:
                 alt = ("" if not 1 <= run <= len(start.alternatives) else
-                       ", the landmarks' own start" if run_start.kind == "landmarks" else ", the automatic init's runner-up")
+                       ", the landmarks' own start" if run_start.kind == "landmarks" else
+                       ", the automatic start" if run_start.kind == AUTO_KIND else ", the automatic init's runner-up")
                 more = "" if run < n_runs else ", the best so far unsure"
                 yield RunStarted("restart", f"{run + 1}/{n_runs if run < n_runs else self.budget} "
                                             f"(seed {run_options.seed}{alt}{more})", 0.0, run=run)
@@ -696,6 +709,8 @@ REFINE_GIVEN = 3
 #: and with one landmark it pointed the wrong way on SCAPE mesh021 -> mesh026 (0.0416 for the 36 %-right run
 #: against 0.0453 for the 95 %-right map; ad hoc).  The landmarks' own start needs as many.
 MISFIT_LANDMARKS = 3
+#: a landmark start's runner-up (``Options.landmark_auto``): the automatic start, the landmarks pinned
+AUTO_KIND = "automatic"
 #: the candidates' kinds beside "run": a warm start's given map refined, ZoomOut (from the run) refined
 GIVEN_KIND = "map given, refined"
 ZOOMOUT_KIND = "zoomout, refined"

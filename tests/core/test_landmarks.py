@@ -174,3 +174,34 @@ def test_the_map_given_refined_is_reported_as_the_run_kept(pair):
     assert all(r["landmark_misfit"] is not None for r in rows)
     assert res.init_info["kept_run"] in (0, 1, 2) and res.C.shape == (_small("default").k,) * 2
     np.testing.assert_array_equal(res.p2p_xy[lm[:, 0]], lm[:, 1])
+
+
+def test_a_landmark_start_runs_the_automatic_start_beside_its_own(pair, monkeypatch):
+    """``Options.landmark_auto``: the automatic start, the landmarks pinned, is the landmark start's second run
+    (whatever ``max_runs`` says), and the runs' ranking chooses: a landmarks' own start spoiled (its functional
+    map with every sign turned) loses to it."""
+    import icskm_core.pipeline as P
+    from icskm_core.geodesic import farthest_point_sampling
+
+    X, Y = pair  # one triangulation bent: the truth is the identity
+    src = farthest_point_sampling(X.V, 5)
+    lm = np.stack([src, src], 1)
+    spoiled = P._Matcher._landmark_C
+    monkeypatch.setattr(P._Matcher, "_landmark_C", lambda self: -spoiled(self))
+
+    def error(res):
+        return np.median(np.linalg.norm(Y.V[res.p2p_xy] - Y.V, axis=1)) / np.sqrt(Y.area)
+
+    o = replace(_small("default"), max_runs=1, landmark_zoomout=False)
+    alone = match(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False)
+    assert len(alone.init_info.get("restarts", [])) == 0  # one run, not scored
+    seen = []
+    both = match(X, Y, replace(o, landmark_auto=True), landmarks=lm, init="landmarks", cache=False, parallel=False,
+                 progress=lambda ev: seen.append(ev))
+    runs = both.init_info["restarts"]
+    assert [r["kind"] for r in runs] == ["run", "run"], runs
+    assert any(isinstance(ev, P.RunStarted) and "the automatic start" in ev.detail for ev in seen)
+    np.testing.assert_array_equal(both.p2p_xy[src], src)
+    np.testing.assert_array_equal(both.p2p_yx[src], src)
+    assert error(both) < 0.5 * error(alone), (error(both), error(alone))
+

@@ -23,9 +23,9 @@
     to back fits the kernels about as well as the true map), else from a
     fresh automatic init with the next seed (its random probes decide, on
     dog1 -> dog0, whether the map folds the tail onto a leg).
-    From landmarks, the runs after the first start from fresh automatic
-    inits, the landmarks kept in every sample (5 landmarks can leave a map
-    mirrored).  Among the runs that keep orientation, the one with the lowest
+    From landmarks, the second run starts from the automatic start and the
+    later ones from fresh automatic inits, the landmarks kept in every sample
+    (5 landmarks can leave a map mirrored).  Among the runs that keep orientation, the one with the lowest
     pullback residual is kept.  About 1.7x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
 
 Adaptive effort (``max_runs``): ``default`` and ``accurate`` make up to 3
@@ -47,7 +47,10 @@ A landmark start is read twice in every preset but ``paper``
 (``landmark_zoomout``): ZoomOut from the run's map, refined, is a
 candidate beside the run (:mod:`icskm_core.zoomout`, on every vertex, from
 the run's 30 x 30 functional map; kept unless the run is more confident by
-more than 0.01, ``pipeline.ZOOMOUT_MARGIN``).
+more than 0.01, ``pipeline.ZOOMOUT_MARGIN``).  It also has two starts
+(``landmark_auto``): the automatic start, the landmarks pinned, runs beside
+the landmarks' own, and the runs' ranking keeps one (BENCHMARKS.md,
+*Two starts*).
 """
 
 from __future__ import annotations
@@ -59,11 +62,11 @@ __all__ = ["PRESETS", "PRESET_NOTES", "describe_presets"]
 PRESETS: dict[str, Options] = {
     "paper": Options(),
     "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", max_runs=3,
-                       landmark_zoomout=True, other_way=True),
+                       landmark_zoomout=True, landmark_auto=True, other_way=True),
     "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, max_runs=3,
-                        landmark_zoomout=True, other_way=True),
+                        landmark_zoomout=True, landmark_auto=True, other_way=True),
     "thorough": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, restarts=3,
-                        max_runs=5, landmark_zoomout=True, other_way=True),
+                        max_runs=5, landmark_zoomout=True, landmark_auto=True, other_way=True),
 }
 
 #: one line per preset, for every place that offers the choice (CLI help, the studio's menu and tooltips)

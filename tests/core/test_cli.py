@@ -40,7 +40,8 @@ def test_match_then_eval(pair, capsys, tmp_path):
     assert p2p.shape == (642,) and (p2p == np.arange(642)).mean() > 0.9
     assert np.loadtxt(inv, dtype=int).shape == (642,)
     report = json.loads(rep.read_text())
-    assert report["parameters"]["k"] == 30 and len(report["iterations"]) == 5
+    runs = [r for r in report["init"]["restarts"] if r["kind"] == "run"]  # the landmarks' start, the automatic one
+    assert report["parameters"]["k"] == 30 and len(runs) == 2 and len(report["iterations"]) == 5 * len(runs)
     assert "iteration 5/5" in err
     code, out, _ = _run(capsys, "eval", pair / "a.off", pair / "b.off", out_map, "--json", "--samples", 64)
     assert code == 0

@@ -119,8 +119,10 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     monkeypatch.setattr(P, "map_confidence", lambda *a, **k: Confidence(0.75, {"isometry": 1.0, "orientation": 1.0}))
     events = list(P.match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=spectra, parallel=False))
     names = [e.name for e in events if isinstance(e, P.Phase)]
-    # one run, no restart; beside it the landmark start's ZoomOut candidate (scored too, never a run)
-    assert "restart" not in names and names.count("candidate") == 1 + o.landmark_zoomout
+    # two runs (the landmarks' own start, then the automatic start: landmark_auto), not low: no third; beside them
+    # the landmark start's ZoomOut candidate (scored too, never a run)
+    assert o.landmark_auto
+    assert names.count("restart") == 1 and names.count("candidate") == 2 + o.landmark_zoomout
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
     names, conf = runs(scrambled, [0.1, 0.2])  # the run and the map given refined; never a restart
     assert names.count("candidate") == 2 and "restart" not in names and conf.low and conf.value == 0.2

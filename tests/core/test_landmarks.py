@@ -192,7 +192,7 @@ def test_a_landmark_start_runs_the_automatic_start_beside_its_own(pair, monkeypa
     def error(res):
         return np.median(np.linalg.norm(Y.V[res.p2p_xy] - Y.V, axis=1)) / np.sqrt(Y.area)
 
-    o = replace(_small("default"), max_runs=1, landmark_zoomout=False)
+    o = replace(_small("default"), max_runs=1, landmark_zoomout=False, landmark_auto=False)
     alone = match(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False)
     assert len(alone.init_info.get("restarts", [])) == 0  # one run, not scored
     seen = []
@@ -204,4 +204,18 @@ def test_a_landmark_start_runs_the_automatic_start_beside_its_own(pair, monkeypa
     np.testing.assert_array_equal(both.p2p_xy[src], src)
     np.testing.assert_array_equal(both.p2p_yx[src], src)
     assert error(both) < 0.5 * error(alone), (error(both), error(alone))
+    # with the ZoomOut candidate, it begins at the run the ranking kept: here the automatic start's
+    seen, run = {}, [0]
 
+    def watch(ev):
+        if isinstance(ev, P.RunStarted):
+            run[0] = ev.run
+        elif isinstance(ev, P.IterationState):
+            seen[run[0]] = ev.p2p_xy
+        elif isinstance(ev, P.ZoomOutJudged):
+            seen["zoomout from"] = ev.run_map
+
+    match(X, Y, replace(o, landmark_auto=True, landmark_zoomout=True), landmarks=lm, init="landmarks", cache=False,
+          parallel=False, progress=watch)
+    np.testing.assert_array_equal(seen["zoomout from"], seen[1])
+    assert not np.array_equal(seen[0], seen[1])

@@ -97,7 +97,7 @@ def test_a_landmark_start_keeps_zoomout_only_when_clearly_more_confident_and_as_
     X, Y = blob_pair
     src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
     lm = np.stack([src, src], 1)
-    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1)
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, landmark_auto=False)  # one run
     assert o.landmark_zoomout
     events = []
     res = match(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False, progress=events.append)
@@ -123,7 +123,7 @@ def test_a_landmark_starts_zoomout_begins_at_the_run_kept(blob_pair, monkeypatch
 
     X, Y = blob_pair
     src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
-    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1)
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, landmark_auto=False)  # one run
     monkeypatch.setattr(P, "ZOOMOUT_K0", 12)
     seen = []
     real = P.zoomout_iter

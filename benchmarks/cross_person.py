@@ -139,10 +139,12 @@ def run_one(task: dict) -> dict:
     scored = np.setdiff1d(np.arange(len(px)), given)  # the landmarks given are not scored
     extra = {}
     if r is not None and seen.zoomout is not None:
-        # a landmark start's two candidates (the run, ZoomOut from the run's map) scored at the landmarks, with the
+        # a landmark start's candidates (the run kept, ZoomOut from its map) scored at the landmarks, with the
         # engine's cues: the keep rule can be replayed (landmark_counts.zoomout_rules)
         cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
-        cands = {c["kind"]: {q: c.get(q) for q in cues} for c in r.init_info["restarts"]}
+        # the run is the one ZoomOut began at (with two starts, the run the ranking kept)
+        cands = {c["kind"]: {q: c.get(q) for q in cues} for c in r.init_info["restarts"]
+                 if c["kind"] != "run" or c["run"] == seen.zoomout_from}
         extra = {"candidates": {}, "kept": "zoomout" if kept_kind(r.init_info) == ZOOMOUT_KIND else "run"}
         for name, kind, p in (("run", "run", seen.run_map()), ("zoomout", ZOOMOUT_KIND, seen.zoomout)):
             e = np.diag(landmark_errors(p))[scored]

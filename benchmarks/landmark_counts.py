@@ -125,6 +125,10 @@ class _Candidates:
         elif isinstance(ev, ZoomOutJudged):
             self.zoomout_from = next(r for r, m in self.maps.items() if np.array_equal(m, ev.run_map))
 
+    def run_map(self):
+        """The map of the run ZoomOut began at (the run the ranking kept)."""
+        return self.maps[self.zoomout_from]
+
 
 def setting(r: dict) -> tuple:
     """(weight, width, rule); with weight 0 the features are off and width and rule do not apply.

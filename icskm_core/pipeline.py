@@ -387,10 +387,10 @@ class _Matcher:
     def runs(self, start):
         """Restarts begin from the automatic init's runner-up starts, if any, then from fresh automatic inits
         with the next seeds (its probes are random too); after a landmark start, its runner-up is the automatic
-        start (``Options.landmark_auto``), then fresh automatic inits too (the landmarks stay in every sample: 5 landmarks can leave a map mirrored, david1 -> david6); a warm
-        start (a given map) starts each run the same way, its runner-up being the landmarks' own start when there
-        are 3 or more.  Past ``restarts``, more runs are made only while
-        the best run is unsure (:meth:`_unsure`), up to ``max_runs`` (adaptive effort).  Returns the best
+        start (``Options.landmark_auto``), then fresh automatic inits too (the landmarks stay in every sample:
+        5 landmarks can leave a map mirrored, david1 -> david6); a warm start (a given map) starts each run the
+        same way, its runner-up being the landmarks' own start when there are 3 or more.  Past ``restarts``,
+        more runs are made only while the best run is unsure (:meth:`_unsure`), up to ``max_runs`` (adaptive effort).  Returns the best
         ``(key, run, last state, maps, confidence)``, or None when runs are not scored."""
         o, n_runs = self.options, self.n_runs
         best, cands = None, []

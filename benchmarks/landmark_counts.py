@@ -86,7 +86,8 @@ def run_one(task: dict) -> dict:
         s = summarise(err(p2p_xy))
         extra = {}
         if task["method"] != "pyfm-zoomout" and seen.zoomout is not None:
-            # every candidate scored against the truth: any keep rule can be replayed (zoomout_rules, run_rules).
+            # every candidate scored against the truth: ZoomOut's keep rule can be replayed (zoomout_rules), and so can
+            # the choice between the runs (ad hoc at stop 28, BENCHMARKS.md *Two starts*).
             # "run" is the run ZoomOut started from; with Options.landmark_auto, "runs" holds both runs (the
             # landmarks' own start, then the automatic start)
             cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit", "pullback_residual")

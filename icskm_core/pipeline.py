@@ -562,8 +562,10 @@ class _Matcher:
                         descriptor=descriptor, kind="run" if what is None else what, misfit=misfit)
         # a confident run first; then orientation, as in the init (a mirror image fits the kernels as
         # well as the map wanted); then, among confident runs, the smoothest (the rule measured on the
-        # development pairs), among unsure ones the most confident
-        key = run_rank_key(conf, orientation, score, lambda: self._residual(maps))
+        # development pairs) or, after a landmark start, the most confident (LANDMARK_RANK); among unsure
+        # ones the most confident
+        by = LANDMARK_RANK if isinstance(self.init, str) and self.init == "landmarks" else "residual"
+        key = run_rank_key(conf, orientation, score, lambda: self._residual(maps), by=by)
         if not conf.low and run <= n_alternatives and last is not None:  # the init's start and its runner-ups
             self.confident_runs.append((run, maps, conf))
         return key, run, last, maps, conf, descriptor, misfit
@@ -711,6 +713,13 @@ REFINE_GIVEN = 3
 MISFIT_LANDMARKS = 3
 #: a landmark start's runner-up (``Options.landmark_auto``): the automatic start, the landmarks pinned
 AUTO_KIND = "automatic"
+#: how a landmark start's confident runs are ranked (:func:`run_rank_key`'s ``by``): "confidence", the more
+#: confident, or "residual", the lower pullback residual (the automatic path's rule, stop 28).  Replayed on
+#: the two runs of 83 landmark cells (16 pairs, 3 to 50 landmarks, stop 28), before ZoomOut: 80.8 / 96.0 %
+#: within 0.025 / 0.05 against 80.5 / 95.7, and every class held out chose it on the others (TOSCA
+#: david13 -> david12 from 3 to 10 landmarks: the automatic run, 0.91 and 95.9 %, over the landmarks' 0.83 and
+#: 91.0 %, which has the lower residual).  End to end in BENCHMARKS.md, *Two starts*.
+LANDMARK_RANK = "confidence"
 #: the candidates' kinds beside "run": a warm start's given map refined, ZoomOut (from the run) refined
 GIVEN_KIND = "map given, refined"
 ZOOMOUT_KIND = "zoomout, refined"
@@ -816,22 +825,26 @@ def keep_run(keys: list, descriptors: list, agreement) -> int:
     return min([best] + rivals, key=lambda i: descriptors[i])
 
 
-def run_rank_key(conf: Confidence, orientation: float, score: float | None, residual=None) -> "_RunKey":
+def run_rank_key(conf: Confidence, orientation: float, score: float | None, residual=None,
+                 by: str = "residual") -> "_RunKey":
     """How runs are ranked (lower is better): confident first, then orientation kept, then among
     confident runs the lower pullback residual ``score`` (``residual()`` computes it when it is None and
-    two runs are compared), among unsure ones the higher confidence.  The one place the rule lives: the
+    two runs are compared; ``by="confidence"``: the higher confidence, as :data:`LANDMARK_RANK` ranks a
+    landmark start's runs), among unsure ones the higher confidence.  The one place the rule lives: the
     engine and ``benchmarks/effort_policy.py``'s replay both rank with it."""
-    return _RunKey(conf.low, orientation < CONFIDENT, conf.value, score, residual)
+    return _RunKey(conf.low or by == "confidence", orientation < CONFIDENT, conf.value, score, residual,
+                   low=conf.low)
 
 
 class _RunKey:
     """A run's place in :func:`run_rank_key`'s order."""
 
-    def __init__(self, low, mirrored, value, score, residual):
+    def __init__(self, by_value, mirrored, value, score, residual, low):
         self.low, self.mirrored, self.value, self.score, self._residual = low, mirrored, value, score, residual
+        self.by_value = by_value
 
     def last(self) -> float:
-        if self.low:
+        if self.by_value:
             return -self.value
         if self.score is None:
             self.score = self._residual()

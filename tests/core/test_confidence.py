@@ -214,6 +214,31 @@ def test_keep_run_weighs_rival_runs_by_their_descriptors():
                     lambda a, b: 1.0 if {a, b} == {0, 2} else 0.05) == 1
 
 
+def test_landmark_runs_are_ranked_by_confidence_automatic_runs_by_residual():
+    """``run_rank_key(by="confidence")`` (a landmark start's runs, ``pipeline.LANDMARK_RANK``) puts the more
+    confident of two confident runs first, whatever their residuals; by residual (the automatic path) the
+    smoother one.  Either way a confident run keeping orientation comes first, a mirrored one next and a low one
+    last, and the residual of a run ranked by confidence is never computed."""
+    from icskm_core.confidence import Confidence
+    from icskm_core.pipeline import LANDMARK_RANK, keep_run, run_rank_key
+
+    def never():
+        raise AssertionError("the residual was computed")
+
+    assert LANDMARK_RANK == "confidence"
+    smooth, sure = (Confidence(0.83), 0.9, 4.0), (Confidence(0.91), 0.9, 5.0)
+    by_residual = [run_rank_key(*smooth), run_rank_key(*sure)]
+    by_confidence = [run_rank_key(c, o, None, never, by="confidence") for c, o, _ in (smooth, sure)]
+    same = lambda a, b: 1.0  # noqa: E731
+    assert keep_run(by_residual, [0.2, 0.2], same) == 0
+    assert keep_run(by_confidence, [0.2, 0.2], same) == 1
+    # by confidence too: confident (0.75), then mirrored (orientation -0.8, however confident), then low (0.5)
+    keys = [run_rank_key(Confidence(0.95), -0.8, None, never, by="confidence"),
+            run_rank_key(Confidence(0.5), 0.9, None, never, by="confidence"),
+            run_rank_key(Confidence(0.75), 0.9, None, never, by="confidence")]
+    assert sorted(range(3), key=lambda i: keys[i]) == [2, 0, 1]
+
+
 def test_an_unsure_automatic_map_is_checked_the_other_way(demo, monkeypatch):
     """Options.other_way: the automatic start of this side gives the mirror image (its map is unsure), the other
     side's gives the truth; matched the other way and read back, that map disagrees with this one and is the more

@@ -49,8 +49,8 @@ candidate beside the run (:mod:`icskm_core.zoomout`, on every vertex, from
 the run's 30 x 30 functional map; kept unless the run is more confident by
 more than 0.01, ``pipeline.ZOOMOUT_MARGIN``).  It also has two starts
 (``landmark_auto``): the automatic start, the landmarks pinned, runs beside
-the landmarks' own, and the runs' ranking keeps one (BENCHMARKS.md,
-*Two starts*).
+the landmarks' own, and the more confident of the two is kept
+(``pipeline.LANDMARK_RANK``; BENCHMARKS.md, *Two starts*).
 """
 
 from __future__ import annotations

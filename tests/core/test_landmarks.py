@@ -204,6 +204,15 @@ def test_a_landmark_start_runs_the_automatic_start_beside_its_own(pair, monkeypa
     np.testing.assert_array_equal(both.p2p_xy[src], src)
     np.testing.assert_array_equal(both.p2p_yx[src], src)
     assert error(both) < 0.5 * error(alone), (error(both), error(alone))
+    # the run kept is the more confident one (pipeline.LANDMARK_RANK), not the one with the lower residual
+    last, run = {}, [0]
+    for ev in seen:
+        if isinstance(ev, P.RunStarted):
+            run[0] = ev.run
+        elif isinstance(ev, P.IterationState):
+            last[run[0]] = ev.p2p_xy
+    surer = max(runs, key=lambda r: r["confidence"])["run"]
+    np.testing.assert_array_equal(both.p2p_xy, last[surer])
     # with the ZoomOut candidate, it begins at the run the ranking kept: here the automatic start's
     seen, run = {}, [0]
 

@@ -129,8 +129,9 @@ class Options:
         With a landmark start, the automatic start (its runner-ups
         dropped), the landmarks pinned and in every search as in any run,
         is a second run beside the landmarks' own start (so at least two
-        runs whatever ``max_runs`` says); the runs' ranking keeps one and
-        ZoomOut, with ``landmark_zoomout``, starts from it.  Applied by
+        runs whatever ``max_runs`` says); the runs' ranking keeps one (the
+        more confident, ``pipeline.LANDMARK_RANK``) and ZoomOut, with
+        ``landmark_zoomout``, starts from it.  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
     auto_zoomout : bool
         The same after an automatic start: ZoomOut from the kept run's map,

@@ -26,7 +26,8 @@
     From landmarks, the second run starts from the automatic start and the
     later ones from fresh automatic inits, the landmarks kept in every sample
     (5 landmarks can leave a map mirrored).  Among the runs that keep
-    orientation, the one with the lowest pullback residual is kept.  About 1.7x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
+    orientation, the one with the lowest pullback residual is kept (after a
+    landmark start the most confident, ``pipeline.LANDMARK_RANK``).  About 1.7x the time of ``accurate`` per TOSCA pair (BENCHMARKS.md).
 
 Adaptive effort (``max_runs``): ``default`` and ``accurate`` make up to 3
 runs, ``thorough`` up to 5: past the planned runs, the automatic init's

@@ -94,7 +94,9 @@ def test_pullback_residual_is_zero_for_the_identity_and_grows_as_the_map_tears(p
     assert scores[0] > 1e-3 and scores[0] < scores[1] < scores[2]
 
 
-def test_restarts_keep_the_run_with_the_lowest_residual(pair):
+def test_restarts_after_a_landmark_start_keep_the_most_confident_run(pair):
+    """After a landmark start the confident runs are ranked by confidence (``pipeline.LANDMARK_RANK``); the
+    automatic path's ranking by the pullback residual is ``test_keep_run_weighs_rival_runs_by_their_descriptors``'s."""
     X, Y, sx, sy = pair
     lm = np.array([[i, i] for i in (0, 40, 200, 400, 600)])
     base = Options(k=30, iters=6, samples=150, k_start=6, beta=1.0, seed=3)
@@ -106,10 +108,11 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
                      + ["select", "confidence"])
     cands = [{"run": e.run, "score": e.score, "orientation": e.orientation, "confidence": e.confidence}
              for e in events if isinstance(e, RunScored)]
-    scores = [c["score"] for c in cands]
+    values = [c["confidence"].value for c in cands]
     kept = next(e.run for e in events if isinstance(e, RunSelected))
-    # confident first, then orientation (a bent blob: every run keeps it), then the lowest residual
-    assert all(not c["confidence"].low and c["orientation"] > 0.5 for c in cands) and scores[kept] == min(scores)
+    # confident first, then orientation (a bent blob: every run keeps it), then the highest confidence
+    assert all(not c["confidence"].low and c["orientation"] > 0.5 for c in cands) and values[kept] == max(values)
+    assert max(values) > min(values)  # the runs differ in confidence: the choice is not vacuous
     res = match(X, Y, o, landmarks=lm, init="landmarks", spectra=(sx, sy))
     assert res.init_info["kept_run"] == kept
     assert [r["seed"] for r in res.init_info["restarts"]] == [3, 4, 5]
@@ -120,7 +123,8 @@ def test_restarts_keep_the_run_with_the_lowest_residual(pair):
     np.testing.assert_array_equal(res.p2p_xy, single.p2p_xy)
     np.testing.assert_array_equal(res.p2p_yx, single.p2p_yx)
     np.testing.assert_allclose(res.C, single.C)
-    assert pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, res.p2p_xy, res.p2p_yx) == pytest.approx(min(scores))
+    scores = [c["score"] for c in cands]
+    assert pullback_residual(sx.evecs, sy.evecs, sx.mass, sy.mass, res.p2p_xy, res.p2p_yx) == pytest.approx(scores[kept])
     with pytest.raises(ValueError, match="restarts"):
         Options(restarts=0)
 

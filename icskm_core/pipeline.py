@@ -713,6 +713,8 @@ REFINE_GIVEN = 3
 MISFIT_LANDMARKS = 3
 #: a landmark start's runner-up (``Options.landmark_auto``): the automatic start, the landmarks pinned
 AUTO_KIND = "automatic"
+#: the orders :func:`run_rank_key` knows for confident runs past their orientation
+RANK_BY = ("residual", "confidence")
 #: how a landmark start's confident runs are ranked (:func:`run_rank_key`'s ``by``): "confidence", the more
 #: confident, or "residual", the lower pullback residual (the automatic path's rule, stop 28).  Replayed on
 #: the two runs of 83 landmark cells (16 pairs, 3 to 50 landmarks, stop 28), before ZoomOut: 80.8 / 96.0 %
@@ -832,19 +834,21 @@ def run_rank_key(conf: Confidence, orientation: float, score: float | None, resi
     two runs are compared; ``by="confidence"``: the higher confidence, as :data:`LANDMARK_RANK` ranks a
     landmark start's runs), among unsure ones the higher confidence.  The one place the rule lives: the
     engine and ``benchmarks/effort_policy.py``'s replay both rank with it."""
-    return _RunKey(conf.low or by == "confidence", orientation < CONFIDENT, conf.value, score, residual,
-                   low=conf.low)
+    if by not in RANK_BY:
+        raise ValueError(f"run_rank_key: by must be one of {RANK_BY}, not {by!r}")
+    return _RunKey(conf, orientation < CONFIDENT, score, residual, "confidence" if conf.low else by)
 
 
 class _RunKey:
-    """A run's place in :func:`run_rank_key`'s order."""
+    """A run's place in :func:`run_rank_key`'s order: ``(low, mirrored)``, then ``last()``, the residual or
+    minus the confidence (``by``; an unsure run always by confidence)."""
 
-    def __init__(self, by_value, mirrored, value, score, residual, low):
-        self.low, self.mirrored, self.value, self.score, self._residual = low, mirrored, value, score, residual
-        self.by_value = by_value
+    def __init__(self, conf: Confidence, mirrored: bool, score, residual, by: str):
+        self.low, self.mirrored, self.value = conf.low, mirrored, conf.value
+        self.score, self._residual, self.by = score, residual, by
 
     def last(self) -> float:
-        if self.by_value:
+        if self.by == "confidence":
             return -self.value
         if self.score is None:
             self.score = self._residual()

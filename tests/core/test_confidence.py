@@ -237,6 +237,11 @@ def test_landmark_runs_are_ranked_by_confidence_automatic_runs_by_residual():
             run_rank_key(Confidence(0.5), 0.9, None, never, by="confidence"),
             run_rank_key(Confidence(0.75), 0.9, None, never, by="confidence")]
     assert sorted(range(3), key=lambda i: keys[i]) == [2, 0, 1]
+    # unsure runs are ranked by confidence whatever ``by`` says: their residuals are never computed
+    low = [run_rank_key(Confidence(0.3), 0.9, None, never), run_rank_key(Confidence(0.4), 0.9, None, never)]
+    assert low[1] < low[0]
+    with pytest.raises(ValueError, match="by must be one of"):
+        run_rank_key(Confidence(0.9), 0.9, 1.0, by="smoothness")
 
 
 def test_an_unsure_automatic_map_is_checked_the_other_way(demo, monkeypatch):

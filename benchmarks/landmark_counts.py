@@ -15,7 +15,7 @@ is the one the class is scored with: the leave-one-class-out table.
 
 Usage:
   python benchmarks/landmark_counts.py OUT_DIR [--data tosca|scape] [--pairs FILE]
-         [--counts 3,5,10,20,50] [--weights 0,1] [--widths 0.1] [--rule fixed|count] [--preset default] [--pyfm] [--jobs 2]
+         [--counts 3,5,10,20,50] [--weights 0,1] [--widths 0.1] [--rule fixed|count] [--preset default] [--pyfm | --pyfm-only] [--jobs 2]
          [--tag wide]  (OUT/landmark_counts_wide: another set of pairs, kept apart)
          [--variant remeshed]  (OUT/landmark_counts_remeshed: the target from stress_set.py)
          [--set FIELD=VALUE ...]  (an option of the preset changed in every ICSKM run; give it a --tag)
@@ -240,7 +240,8 @@ def main() -> None:
     ap.add_argument("--widths", default="0.1")
     ap.add_argument("--rule", default="fixed", choices=["fixed", "count"])
     ap.add_argument("--preset", default="default")
-    ap.add_argument("--pyfm", action="store_true")
+    ap.add_argument("--pyfm", action="store_true", help="also run pyFM's ZoomOut from the same landmarks")
+    ap.add_argument("--pyfm-only", action="store_true", help="run pyFM's ZoomOut alone (no ICSKM run)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--tag", default="", help="write to OUT/landmark_counts_TAG (another set of pairs, e.g. wide)")
     ap.add_argument("--variant", default=None, help="a stress_set.py variant of the target (remeshed, coarse, ...)")
@@ -255,10 +256,10 @@ def main() -> None:
     for s, t in pairs:
         for c in counts:
             base = {"root": str(root), "data": a.data, "source": s, "target": t, "count": c}
-            for w in (float(x) for x in a.weights.split(",")):
+            for w in ([] if a.pyfm_only else (float(x) for x in a.weights.split(","))):
                 for wd in (float(x) for x in a.widths.split(",")):
                     tasks.append({**base, "method": "icskm", "preset": a.preset, "weight": w, "width": wd, "rule": a.rule})
-            if a.pyfm:
+            if a.pyfm or a.pyfm_only:
                 tasks.append({**base, "method": "pyfm-zoomout", "preset": "-", "weight": 0.0, "width": 0.0, "rule": "-"})
     tasks = list({row_key(t): t for t in tasks}.values())  # weight 0 is one setting whatever the width
     overrides = option_overrides(a.set)

@@ -123,7 +123,7 @@ class Options:
         run's map (:mod:`icskm_core.zoomout`; its first 30 x 30 functional
         map, :data:`~icskm_core.pipeline.ZOOMOUT_K0`), refined, is a
         candidate beside the run, kept unless the run is more confident by
-        more than 0.01 (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
+        more than 0.04 (:data:`~icskm_core.pipeline.ZOOMOUT_MARGIN`).  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
     landmark_auto : bool
         With a landmark start, the automatic start (its runner-ups

@@ -735,15 +735,18 @@ ZOOMOUT_FROM = "run"
 #: gorilla14 -> gorilla8 (3 landmarks) ZoomOut ends at 95.0 % within 0.05, at 30 at 99.0 (ad hoc)
 ZOOMOUT_K0 = 30
 #: the ZoomOut candidate is kept unless the run is more confident by more than -ZOOMOUT_MARGIN; ZOOMOUT_SLACK bounds
-#: its descriptor distance (at most 1 + ZOOMOUT_SLACK times the run's): infinite, no test.  Chosen leave one class
-#: out at stop 22, when ZoomOut came to run on every vertex, by the mean of % within 0.025 and 0.05 (the two
-#: thresholds the landmark bars are set at; BENCHMARKS.md, *Landmark starts*).  With the 5000-vertex ZoomOut of
-#: stops 18 to 21 the rule was a margin of 0 and a slack of 0.02: its candidate could look as confident and be far
-#: worse (a cat's, 81.0 % within 0.05 against 93.4), and only its descriptors told; on every vertex the descriptor
-#: test no longer pays.  Checked again at stop 23, ZoomOut begun at the run's map, on 191 cells: leave one class out
-#: chooses -0.02 (most classes, with a slack of 0.2), but on every class held out (-0.01, no test) scores the same
-#: or better than the rule chosen on the others, and pooled the two differ by under 0.05 points: it stays.
-ZOOMOUT_MARGIN = -0.01
+#: its descriptor distance (at most 1 + ZOOMOUT_SLACK times the run's): infinite, no test.  Both are chosen leave one
+#: class out by the mean of % within 0.025 and 0.05 (the two thresholds the landmark bars are set at), with
+#: ``benchmarks/landmark_counts.py``'s grid (``zoomout_rules``).  Stop 31, on the 296 cells of the shipped landmark
+#: start (50 pairs at 3 to 50 landmarks, and 46 cells on remeshed targets; every cell scores both candidates, so
+#: the replay is exact), the margin alone: seven classes of eight choose -0.04 on the others (centaur -0.06); held
+#: out 96.04 / 85.40 % within 0.05 / 0.025 against -0.01's 96.11 / 85.03 (BENCHMARKS.md, *The ZoomOut margin
+#: chosen again*).  -0.01 (stops 22 to 30) was chosen on 60 and then 191 cells; from 3 landmarks ZoomOut from the
+#: run's map is mostly the sharper reading, and confidence tells the two apart at 0.05 more than at 0.025.
+#: With the 5000-vertex ZoomOut of stops 18 to 21 the rule was a margin of 0 and a slack of 0.02: its candidate
+#: could look as confident and be far worse (a cat's, 81.0 % within 0.05 against 93.4), and only its descriptors
+#: told; on every vertex the descriptor test no longer pays.
+ZOOMOUT_MARGIN = -0.04
 ZOOMOUT_SLACK = float("inf")
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut"}
 

@@ -48,7 +48,7 @@ A landmark start is read twice in every preset but ``paper``
 (``landmark_zoomout``): ZoomOut from the run's map, refined, is a
 candidate beside the run (:mod:`icskm_core.zoomout`, on every vertex, from
 the run's 30 x 30 functional map; kept unless the run is more confident by
-more than 0.01, ``pipeline.ZOOMOUT_MARGIN``).  It also has two starts
+more than 0.04, ``pipeline.ZOOMOUT_MARGIN``).  It also has two starts
 (``landmark_auto``): the automatic start, the landmarks pinned, runs beside
 the landmarks' own, and the more confident of the two is kept
 (``pipeline.LANDMARK_RANK``; BENCHMARKS.md, *Two starts*).

@@ -83,6 +83,8 @@ def class_of(r: dict) -> str:
 def analyse(rows: list[dict]) -> dict:
     """Pooled % within 0.025 / 0.05 for every rule, and the rule chosen leave one class out (by the mean of the
     two; ties to the rule that keeps ZoomOut least: the larger margin, then the smaller slack)."""
+    from icskm_core.pipeline import ZOOMOUT_MARGIN, ZOOMOUT_SLACK
+
     both = [r for r in rows if "candidates" in r]
     rules = [(m, s) for m in MARGINS for s in SLACKS] + [(INF, INF)]
 
@@ -108,7 +110,7 @@ def analyse(rows: list[dict]) -> dict:
     for s in sorted({r["set"] for r in both}):
         rs = [r for r in both if r["set"] == s]
         out["per_set"][s] = {"pairs": len(rs), "without": score(rs, (INF, INF)),
-                             "shipped rule": score(rs, (-0.01, INF))}
+                             "shipped rule": score(rs, (ZOOMOUT_MARGIN, ZOOMOUT_SLACK))}
     return out
 
 

@@ -851,7 +851,7 @@ def auto_zoomout_section(bench: Path, docs: Path | None = None) -> list[str]:
         grid = ", ".join(f"{rule((float(k.split('/')[0]), float(k.split('/')[1])))} {f(v)}"
                          for k, v in pooled.items() if k.split("/")[1] == "inf")
         L += [f"Pooled over every pair, by margin (no slack): {grid}.", ""]
-        L += ["| set | pairs | without ZoomOut | with it (margin -0.01) |", "|---|---|---|---|"]
+        L += [f"| set | pairs | without ZoomOut | with it (margin {ZOOMOUT_MARGIN:g}) |", "|---|---|---|---|"]
         for s_, v in sm["per_set"].items():
             L.append(f"| {s_} | {v['pairs']} | {f(v['without'])} | {f(v['shipped rule'])} |")
         extra = [r["timings"].get("zoomout", 0.0) + r["timings"].get("refine", 0.0) for r in rows]

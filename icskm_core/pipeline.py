@@ -741,8 +741,8 @@ ZOOMOUT_K0 = 30
 #: start (50 pairs at 3 to 50 landmarks, and 46 cells on remeshed targets; every cell scores both candidates, so
 #: the replay is exact), the margin alone: seven classes of eight choose -0.04 on the others (centaur -0.06); held
 #: out 96.04 / 85.40 % within 0.05 / 0.025 against -0.01's 96.11 / 85.03 (BENCHMARKS.md, *The ZoomOut margin
-#: chosen again*).  -0.01 (stops 22 to 30) was chosen on 60 and then 191 cells; from 3 landmarks ZoomOut from the
-#: run's map is mostly the sharper reading, and confidence tells the two apart at 0.05 more than at 0.025.
+#: chosen again*): 0.07 given back at 0.05 for 0.37 at 0.025, and 30 of the 50 pairs at or ahead of pyFM's ZoomOut
+#: from 5 landmarks at both thresholds against 29.  -0.01 (stops 22 to 30) was chosen on 60 and then 191 cells.
 #: With the 5000-vertex ZoomOut of stops 18 to 21 the rule was a margin of 0 and a slack of 0.02: its candidate
 #: could look as confident and be far worse (a cat's, 81.0 % within 0.05 against 93.4), and only its descriptors
 #: told; on every vertex the descriptor test no longer pays.

@@ -60,7 +60,7 @@ def run_one(task: dict) -> dict:
     from icskm_core.bench import pyfm_zoomout
     from icskm_core.evaluate import ProtocolSamples, geodesic_errors, summarise
     from icskm_core.geodesic import DistanceSolver
-    from icskm_core.pipeline import ZOOMOUT_FROM, ZOOMOUT_K0, ZOOMOUT_KIND, match
+    from icskm_core.pipeline import FIT_KIND, ZOOMOUT_FROM, ZOOMOUT_K0, ZOOMOUT_KIND, match
 
     with threadpool_limits(1):
         X, Y, truth = read_pair(task)  # a stress variant's truth goes through the nearest vertex
@@ -100,31 +100,36 @@ def run_one(task: dict) -> dict:
                      "zoomout_from": ZOOMOUT_FROM, "zoomout_k0": ZOOMOUT_K0 if ZOOMOUT_FROM == "run" else 20}
             if len(runs) > 1:
                 extra["candidates"]["runs"] = runs
+            if seen.fit is not None:  # Options.landmark_fit: the descriptor map, judged against the candidate kept
+                fit = next(c for c in scored if c["kind"] == FIT_KIND)
+                extra["candidates"]["fit"] = {"summary": summarise(err(seen.fit)), **fit}
+                extra["kept"] = "fit" if kept_kind(r.init_info) == FIT_KIND else extra["kept"]
     exact = float(np.mean(p2p_xy[lm] == truth[lm]))
     exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[truth[lm]] == lm))
     return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds, **extra}
 
 
 class _Candidates:
-    """A match's progress callback that keeps each run's last map, the run ZoomOut started from and the ZoomOut
-    candidate's map."""
+    """A match's progress callback that keeps each run's last map, the run ZoomOut started from, the ZoomOut
+    candidate's map and the descriptor map's (``Options.landmark_fit``)."""
 
     def __init__(self):
-        self.maps, self.run, self.zoomout, self.zoomout_from = {}, 0, None, None
+        self.maps, self.run, self.zoomout, self.zoomout_from, self.fit = {}, 0, None, None, None
 
     def __call__(self, ev):
         import numpy as np
 
-        from icskm_core.pipeline import Phase, PolishStep, RunStarted, ZoomOutJudged
+        from icskm_core.pipeline import FitJudged, Phase, RunStarted, ZoomOutJudged
 
         if not isinstance(ev, Phase):
             self.maps[self.run] = ev.p2p_xy
         elif isinstance(ev, RunStarted):
             self.run = ev.run
-        elif isinstance(ev, PolishStep) and ev.name == "refine":
-            self.zoomout = ev.state.p2p_xy  # the last refine step is the candidate's map
         elif isinstance(ev, ZoomOutJudged):
+            self.zoomout = ev.zoomout_maps[0]
             self.zoomout_from = next(r for r, m in self.maps.items() if np.array_equal(m, ev.run_map))
+        elif isinstance(ev, FitJudged):
+            self.fit = ev.fit_maps[0]
 
     def run_map(self):
         """The map of the run ZoomOut began at (the run the ranking kept)."""

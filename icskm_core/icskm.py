@@ -133,6 +133,14 @@ class Options:
         more confident, ``pipeline.LANDMARK_RANK``) and ZoomOut, with
         ``landmark_zoomout``, starts from it.  Applied by
         :func:`~icskm_core.pipeline.match_iter`.
+    landmark_fit : {"off", "landmarks", "wks"}
+        With a landmark start and ``landmark_zoomout``, a third candidate
+        (pyFM's pipeline with this engine's spectra and landmarks pinned): a
+        30 x 30 functional map fitted to the landmarks' distance descriptors
+        (``"landmarks"``) or to them and the WKS (``"wks"``), ZoomOut from it,
+        refined; kept over the candidate kept before unless that one is more
+        confident by more than :data:`~icskm_core.pipeline.FIT_MARGIN`.
+        ``"off"``: none.  Applied by :func:`~icskm_core.pipeline.match_iter`.
     auto_zoomout : bool
         The same after an automatic start: ZoomOut from the kept run's map,
         refined, is a candidate beside it, kept by the same rule.  Applied by
@@ -178,6 +186,7 @@ class Options:
     max_runs: int = 1
     landmark_zoomout: bool = False
     landmark_auto: bool = False
+    landmark_fit: str = "off"
     auto_zoomout: bool = False
     warm_zoomout: bool = False
     other_way: bool = False
@@ -192,6 +201,8 @@ class Options:
             raise ValueError(f"dense_nn must be 'exact' or 'ivf', got {self.dense_nn!r}")
         if self.init_rank not in ("distortion", "isometry"):
             raise ValueError(f"init_rank must be 'distortion' or 'isometry', got {self.init_rank!r}")
+        if self.landmark_fit not in ("off", "landmarks", "wks"):
+            raise ValueError(f"landmark_fit must be 'off', 'landmarks' or 'wks', got {self.landmark_fit!r}")
         if self.landmark_rule not in ("fixed", "count"):
             raise ValueError(f"landmark_rule must be 'fixed' or 'count', got {self.landmark_rule!r}")
         if self.sampling not in SAMPLING:

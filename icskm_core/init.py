@@ -22,7 +22,8 @@ CAREFUL_K, CAREFUL_ITERS = 50, 10
 
 
 def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int = 20, beta: float = 0.1,
-                  scales: tuple = (0.05, 0.1, 0.2, 0.4), distances: tuple | None = None) -> np.ndarray:
+                  scales: tuple = (0.05, 0.1, 0.2, 0.4), distances: tuple | None = None,
+                  extra: tuple | None = None) -> np.ndarray:
     """A functional map (k0, k0) from landmarks, for ``iterate(C_init=)``.
 
     Each landmark gives descriptor functions ``exp(-d^2 / 2 s^2)`` of the
@@ -34,7 +35,8 @@ def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int 
     (each vertex to the target vertex with the nearest landmark distances) is
     sharp and brittle; the pipeline starts from it (the 5-landmark rows of ``BENCHMARKS.md``).  ``distances``: the
     landmarks' distance fields ``(D_x, D_y)`` when already computed
-    (:class:`~icskm_core.anchors.Anchors`).
+    (:class:`~icskm_core.anchors.Anchors`).  ``extra``: more descriptors ``(F_x, F_y)`` (n_x, q) and (n_y, q) fitted
+    beside them (the WKS of the descriptor-map candidate, :data:`~icskm_core.pipeline.FIT_KIND`).
     """
     from .icskm import solve_C
 
@@ -50,6 +52,8 @@ def landmark_fmap(mesh_x, mesh_y, spec_x, spec_y, pairs: np.ndarray, *, k0: int 
     Dx, Dy = distances
     Fx = np.concatenate([np.exp(-Dx**2 / (2 * s * s)) for s in scales], 1)
     Fy = np.concatenate([np.exp(-Dy**2 / (2 * s * s)) for s in scales], 1)
+    if extra is not None:
+        Fx, Fy = np.concatenate([Fx, extra[0]], 1), np.concatenate([Fy, extra[1]], 1)
     A = spec_x.evecs[:, :k0].T @ (spec_x.mass[:, None] * Fx)  # (k0, q) descriptor coefficients on X
     B = spec_y.evecs[:, :k0].T @ (spec_y.mass[:, None] * Fy)
     scale = np.linalg.norm(B, axis=0) + 1e-12  # every descriptor weighs alike

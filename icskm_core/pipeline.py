@@ -98,7 +98,7 @@ class RunSelected(Phase):
     state: IterationState | None
     maps: tuple
     C: np.ndarray | None = None
-    kind: str = "run"  # or "the map given, refined", "ZoomOut" (then state is None)
+    kind: str = "run"  # or "the map given, refined", "ZoomOut", "the descriptor map" (then state is None)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -116,6 +116,19 @@ class ZoomOutJudged(Phase):
     zoomout_confidence: float
     run_descriptor: float
     zoomout_descriptor: float
+    kept: bool
+
+
+@dataclass(frozen=True, kw_only=True)
+class FitJudged(Phase):
+    """The descriptor map (``Options.landmark_fit``) judged against the candidate kept before it ("fit", 0 s): that
+    candidate's map, the descriptor map's two maps ``(p2p_xy, p2p_yx)``, both confidences, and whether it is kept
+    (:data:`FIT_MARGIN`)."""
+
+    before_map: np.ndarray
+    fit_maps: tuple
+    before_confidence: float
+    fit_confidence: float
     kept: bool
 
 
@@ -282,6 +295,7 @@ class _Matcher:
         self.confidence, self.inverse = confidence, inverse
         self.anchors: Anchors | None = None
         self.runs_done = 0
+        self.kept_what = None  # which candidate that is not a run is kept (runs), for the select phase
         self.confident_runs = []  # (run, maps, confidence) of every confident run: do they agree?
 
     # ---------------------------------------------------------------- preparation
@@ -437,7 +451,7 @@ class _Matcher:
         if start.kind == "map":
             refined = yield from self._refine_given(start.p2p, len(cands))
             if self._given_kept(refined, run):
-                best, run = refined[:5], refined
+                best, run, self.kept_what = refined[:5], refined, "the map given, refined,"
         if self._zoomout_applies(start) and best is not None:
             n_scored = len(cands) + (start.kind == "map")  # the runs, and the map given, refined, when there is one
             zo = yield from self._zoomout_candidate(self._zoomout_start(start, run), n_scored)
@@ -446,8 +460,31 @@ class _Matcher:
                                 run_state=run[2], zoomout_maps=zo[3].both(), run_confidence=run[4].value, zoomout_confidence=zo[4].value,
                                 run_descriptor=run[5], zoomout_descriptor=zo[5], kept=kept)
             if kept:
-                best = zo[:5]
+                best, run, self.kept_what = zo[:5], zo, "ZoomOut"
+        if self._fit_applies(start) and best is not None:
+            n_scored = len(cands) + (start.kind == "map") + self._zoomout_applies(start)
+            fit = yield from self._zoomout_candidate(self._fit_start(), n_scored, FIT_KIND)
+            kept = fit[4].value >= run[4].value + FIT_MARGIN
+            log.info("the descriptor map: confidence %.2f against %.2f: %s kept", fit[4].value, run[4].value,
+                     "the descriptor map" if kept else "the candidate before")
+            yield FitJudged("fit", "the descriptor map kept" if kept else "the candidate before kept", 0.0,
+                            before_map=run[3].xy, fit_maps=fit[3].both(), before_confidence=run[4].value,
+                            fit_confidence=fit[4].value, kept=kept)
+            if kept:
+                best, self.kept_what = fit[:5], "the descriptor map"
         return best
+
+    def _fit_applies(self, start) -> bool:
+        """The descriptor map is a third candidate after a landmark start with ZoomOut (``Options.landmark_fit``)."""
+        return (self.options.landmark_fit != "off" and start.kind == "landmarks" and start.C is not None
+                and self._zoomout_applies(start))
+
+    def _fit_start(self) -> np.ndarray:
+        """The descriptor map's first functional map: :data:`ZOOMOUT_K0` x :data:`ZOOMOUT_K0`, fitted to the landmarks'
+        distance descriptors and, with ``landmark_fit="wks"``, the WKS (:func:`~icskm_core.init.landmark_fmap`)."""
+        extra = self.descriptors() if self.options.landmark_fit == "wks" else None
+        return _init.landmark_fmap(self.mesh_x, self.mesh_y, self.sx, self.sy, self.lm, k0=min(ZOOMOUT_K0, self.options.k),
+                                   distances=(self.anchors.D_x, self.anchors.D_y), extra=extra)
 
     def _zoomout_applies(self, start) -> bool:
         """ZoomOut is a candidate beside the runs (:mod:`icskm_core.zoomout`, from :meth:`_zoomout_start`) after a
@@ -472,14 +509,14 @@ class _Matcher:
         """The (k, k) functional map of a point map X -> Y (map_from_C's convention): ``Phi_y[p_xy] C ~ Phi_x``."""
         return pullback_C(self.sx.evecs[:, :k], self.sx.mass, self.sy.evecs[np.asarray(p_xy), :k]).T
 
-    def _zoomout_candidate(self, C0, run):
+    def _zoomout_candidate(self, C0, run, kind: str = None):
         """ZoomOut from ``C0`` (one ``zoomout`` phase per size of k), refined as a given map is
-        (:meth:`_refine_given`) and scored like a run."""
+        (:meth:`_refine_given`) and scored like a run; ``kind``: :data:`ZOOMOUT_KIND` unless told."""
         o = self.options
         for st in zoomout_iter(self.sx.evecs, self.sy.evecs, self.sx.mass, C0, k=o.k, seed=o.seed,
                                anchors=self.anchors, dense_nn=o.dense_nn, V_x=self.mesh_x.V):
             yield Phase("zoomout", f"k {st.k}/{st.k_final}", st.seconds)
-        return (yield from self._refine_given(st.p2p_xy, run, ZOOMOUT_KIND))
+        return (yield from self._refine_given(st.p2p_xy, run, kind or ZOOMOUT_KIND))
 
     def _zoomout_kept(self, zo, best) -> bool:
         """Is the ZoomOut candidate kept over the run kept (both as :meth:`_candidate` returns them)?  Unless the run
@@ -599,7 +636,7 @@ class _Matcher:
             if refined:
                 p_xy, p_yx = maps.both()
                 C = self._fmap(p_xy, self.options.k)
-                what = "the map given, refined," if isinstance(self.init, np.ndarray) else "ZoomOut"
+                what = self.kept_what
                 yield RunSelected("select", f"{what} kept (confidence {conf.value:.2f})", 0.0,
                                   run=run, state=None, maps=(p_xy, p_yx), C=C, kind=what.rstrip(","))
             elif self.runs_done > 1 or isinstance(self.init, np.ndarray):  # more than one candidate
@@ -748,7 +785,11 @@ ZOOMOUT_K0 = 30
 #: told; on every vertex the descriptor test no longer pays.
 ZOOMOUT_MARGIN = -0.04
 ZOOMOUT_SLACK = float("inf")
-_PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut"}
+#: the descriptor map (``Options.landmark_fit``, pyFM's basin): ZoomOut from a 30 x 30 map fitted to descriptors,
+#: refined; kept over the candidate kept before when its confidence is at least that one's plus FIT_MARGIN
+FIT_KIND = "descriptor map, zoomout, refined"
+FIT_MARGIN = 0.0
+_PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut", FIT_KIND: "the descriptor map"}
 
 
 class _Final:

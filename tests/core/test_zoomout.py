@@ -203,3 +203,44 @@ def test_a_warm_start_with_landmarks_gets_zoomout_from_the_map_it_keeps(blob_pai
     kinds = [r["kind"] for r in res.init_info["restarts"]]
     assert kinds[-1] == ZOOMOUT_KIND and P.GIVEN_KIND in kinds
     assert np.all(res.p2p_xy[src] == src)  # the landmarks still hold
+
+
+@pytest.mark.parametrize("variant", ["landmarks", "wks"])
+@pytest.mark.parametrize("margin, kept", [(-1.0, True), (1.0, False)])
+def test_the_descriptor_map_is_a_third_candidate_judged_by_confidence(renumbered, monkeypatch, variant, margin, kept):
+    """With ``landmark_fit`` a landmark start scores a third candidate after ZoomOut: ZoomOut from a 30 x 30 map
+    fitted to the landmarks' descriptors (and the WKS), refined.  It is kept when its confidence is at least the
+    kept candidate's plus FIT_MARGIN, its maps go through the landmarks both ways, and on an exact isometry it
+    finds the truth."""
+    import icskm_core.pipeline as P
+
+    monkeypatch.setattr(P, "FIT_MARGIN", margin)
+    X, Y, truth = renumbered
+    src = np.random.default_rng(5).choice(X.n_vertices, 5, replace=False)
+    lm = np.stack([src, truth[src]], 1)
+    o = replace(PRESETS["default"], k=40, iters=6, samples=300, max_runs=1, landmark_auto=False, landmark_fit=variant)
+    fits, seen = [], []
+    real = P._init.landmark_fmap
+    monkeypatch.setattr(P._init, "landmark_fmap", lambda *a, **kw: (seen.append(kw), real(*a, **kw))[1])
+    res = match(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False,
+                progress=lambda e: fits.append(e) if isinstance(e, P.FitJudged) else None)
+    assert [r["kind"] for r in res.init_info["restarts"]] == ["run", ZOOMOUT_KIND, P.FIT_KIND]
+    fit_call = [kw for kw in seen if kw.get("k0") == P.ZOOMOUT_K0]
+    assert len(fit_call) == 1 and (fit_call[0]["extra"] is not None) == (variant == "wks")
+    assert len(fits) == 1 and fits[0].kept == kept
+    fit_xy, fit_yx = fits[0].fit_maps
+    assert np.mean(fit_xy == truth) > 0.95
+    np.testing.assert_array_equal(fit_xy[src], truth[src])
+    np.testing.assert_array_equal(fit_yx[truth[src]], src)
+    if kept:
+        assert res.init_info["kept_run"] == 2
+        np.testing.assert_array_equal(res.p2p_xy, fit_xy)
+    else:
+        assert res.init_info.get("kept_run", 0) != 2
+    np.testing.assert_array_equal(res.p2p_xy[src], truth[src])
+    np.testing.assert_array_equal(res.p2p_yx[truth[src]], src)
+
+
+def test_landmark_fit_is_checked():
+    with pytest.raises(ValueError, match="landmark_fit"):
+        replace(PRESETS["default"], landmark_fit="pyfm")

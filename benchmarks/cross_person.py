@@ -109,7 +109,7 @@ def run_one(task: dict) -> dict:
 
     from icskm_core import PRESETS, read_mesh
     from icskm_core.bench import pyfm_zoomout
-    from icskm_core.pipeline import ZOOMOUT_KIND, match
+    from icskm_core.pipeline import FIT_KIND, ZOOMOUT_KIND, match
     from landmark_counts import _Candidates
 
     with threadpool_limits(1):
@@ -139,14 +139,16 @@ def run_one(task: dict) -> dict:
     scored = np.setdiff1d(np.arange(len(px)), given)  # the landmarks given are not scored
     extra = {}
     if r is not None and seen.zoomout is not None:
-        # a landmark start's candidates (the run kept, ZoomOut from its map) scored at the landmarks, with the
+        # a landmark start's candidates (the run kept, ZoomOut from its map, the descriptor map) scored at the landmarks, with the
         # engine's cues: the keep rule can be replayed (landmark_counts.zoomout_rules)
         cues = ("confidence", "orientation", "descriptor_distance", "landmark_misfit")
         # the run is the one ZoomOut began at (with two starts, the run the ranking kept)
         cands = {c["kind"]: {q: c.get(q) for q in cues} for c in r.init_info["restarts"]
                  if c["kind"] != "run" or c["run"] == seen.zoomout_from}
-        extra = {"candidates": {}, "kept": "zoomout" if kept_kind(r.init_info) == ZOOMOUT_KIND else "run"}
-        for name, kind, p in (("run", "run", seen.run_map()), ("zoomout", ZOOMOUT_KIND, seen.zoomout)):
+        kept = kept_kind(r.init_info)
+        extra = {"candidates": {}, "kept": "zoomout" if kept == ZOOMOUT_KIND else "fit" if kept == FIT_KIND else "run"}
+        fit = () if seen.fit is None else (("fit", FIT_KIND, seen.fit),)  # Options.landmark_fit: the descriptor map
+        for name, kind, p in (("run", "run", seen.run_map()), ("zoomout", ZOOMOUT_KIND, seen.zoomout), *fit):
             e = np.diag(landmark_errors(p))[scored]
             extra["candidates"][name] = {"median": float(np.median(e)), "within_0.05": float(100 * np.mean(e < 0.05)),
                                          "within_0.1": float(100 * np.mean(e < 0.1)), **cands.get(kind, {})}

@@ -138,9 +138,10 @@ class Options:
         (pyFM's pipeline with this engine's spectra and landmarks pinned): a
         30 x 30 functional map fitted to the landmarks' distance descriptors
         (``"landmarks"``) or to them and the WKS (``"wks"``), ZoomOut from it,
-        refined; kept over the candidate kept before unless that one is more
-        confident by more than :data:`~icskm_core.pipeline.FIT_MARGIN`.
-        ``"off"``: none.  Applied by :func:`~icskm_core.pipeline.match_iter`.
+        refined; kept over the candidate kept before when its confidence is
+        higher by :data:`~icskm_core.pipeline.FIT_MARGIN` (0.06) or more.
+        ``"off"``: none; ``"wks"`` in every preset but ``paper``.  Applied by
+        :func:`~icskm_core.pipeline.match_iter`.
     auto_zoomout : bool
         The same after an automatic start: ZoomOut from the kept run's map,
         refined, is a candidate beside it, kept by the same rule.  Applied by

@@ -786,9 +786,16 @@ ZOOMOUT_K0 = 30
 ZOOMOUT_MARGIN = -0.04
 ZOOMOUT_SLACK = float("inf")
 #: the descriptor map (``Options.landmark_fit``, pyFM's basin): ZoomOut from a 30 x 30 map fitted to descriptors,
-#: refined; kept over the candidate kept before when its confidence is at least that one's plus FIT_MARGIN
+#: refined; kept over the candidate kept before when its confidence is at least that one's plus FIT_MARGIN.  Chosen
+#: leave one class out (stop 32, ``landmark_fit="wks"``, 112 cells: the 50 pairs at 5 and 10 landmarks, 12 remeshed
+#: at 5; every cell scores every candidate, so the replay is exact): seven classes of eight choose 0.06 on the
+#: others, cat 0.00; held out the mean of % within 0.025 and 0.05 is 89.74 against 89.55 without the candidate, and
+#: no class loses.  The candidate is most often a little less precise than ZoomOut from the run and only as
+#: confident, so a small margin keeps it in cells where it is worse (cat4 -> cat1 from 5: 92.6 % within 0.025
+#: against 94.8); where the run and ZoomOut are both in the wrong basin it is clearly more confident (cat9 -> cat5
+#: from 5: 0.81 against 0.73, 97.9 % within 0.05 against 82.7).  BENCHMARKS.md, *The descriptor map*.
 FIT_KIND = "descriptor map, zoomout, refined"
-FIT_MARGIN = 0.0
+FIT_MARGIN = 0.06
 _PHASE_LABELS = {GIVEN_KIND: "the map given", ZOOMOUT_KIND: "ZoomOut", FIT_KIND: "the descriptor map"}
 
 

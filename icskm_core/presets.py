@@ -51,7 +51,13 @@ the run's 30 x 30 functional map; kept unless the run is more confident by
 more than 0.04, ``pipeline.ZOOMOUT_MARGIN``).  It also has two starts
 (``landmark_auto``): the automatic start, the landmarks pinned, runs beside
 the landmarks' own, and the more confident of the two is kept
-(``pipeline.LANDMARK_RANK``; BENCHMARKS.md, *Two starts*).
+(``pipeline.LANDMARK_RANK``; BENCHMARKS.md, *Two starts*).  And a third
+candidate (``landmark_fit="wks"``): ZoomOut from a 30 x 30 functional map
+fitted to the landmarks' distance descriptors and the WKS (pyFM's pipeline,
+with this engine's spectra and the landmarks pinned), refined, kept only when
+it is more confident than the candidate kept before by 0.06 or more
+(``pipeline.FIT_MARGIN``; BENCHMARKS.md, *The descriptor map*).  It costs
+about 30 % more time per landmark start.
 """
 
 from __future__ import annotations
@@ -63,11 +69,11 @@ __all__ = ["PRESETS", "PRESET_NOTES", "describe_presets"]
 PRESETS: dict[str, Options] = {
     "paper": Options(),
     "default": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", max_runs=3,
-                       landmark_zoomout=True, landmark_auto=True, other_way=True),
+                       landmark_zoomout=True, landmark_auto=True, landmark_fit="wks", other_way=True),
     "accurate": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, max_runs=3,
-                        landmark_zoomout=True, landmark_auto=True, other_way=True),
+                        landmark_zoomout=True, landmark_auto=True, landmark_fit="wks", other_way=True),
     "thorough": Options(k_start=10, beta=1.0, nn_points=2000, dense_nn="ivf", sampling="area", polish=3, restarts=3,
-                        max_runs=5, landmark_zoomout=True, landmark_auto=True, other_way=True),
+                        max_runs=5, landmark_zoomout=True, landmark_auto=True, landmark_fit="wks", other_way=True),
 }
 
 #: one line per preset, for every place that offers the choice (CLI help, the studio's menu and tooltips)

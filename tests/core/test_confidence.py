@@ -120,9 +120,9 @@ def test_adaptive_effort_runs_more_only_when_unsure(demo, monkeypatch):
     events = list(P.match_iter(X, Y, o, landmarks=lm, init="landmarks", spectra=spectra, parallel=False))
     names = [e.name for e in events if isinstance(e, P.Phase)]
     # two runs (the landmarks' own start, then the automatic start: landmark_auto), not low: no third; beside them
-    # the landmark start's ZoomOut candidate (scored too, never a run)
+    # the landmark start's ZoomOut candidate and its descriptor map (scored too, never runs)
     assert o.landmark_auto
-    assert names.count("restart") == 1 and names.count("candidate") == 2 + o.landmark_zoomout
+    assert names.count("restart") == 1 and names.count("candidate") == 2 + o.landmark_zoomout + (o.landmark_fit != "off")
     scrambled = np.random.default_rng(1).integers(0, Y.n_vertices, X.n_vertices)
     names, conf = runs(scrambled, [0.1, 0.2])  # the run and the map given refined; never a restart
     assert names.count("candidate") == 2 and "restart" not in names and conf.low and conf.value == 0.2

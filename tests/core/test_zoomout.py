@@ -97,7 +97,8 @@ def test_a_landmark_start_keeps_zoomout_only_when_clearly_more_confident_and_as_
     X, Y = blob_pair
     src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
     lm = np.stack([src, src], 1)
-    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, landmark_auto=False)  # one run
+    # one run; the descriptor map off (its own test below)
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, landmark_auto=False, landmark_fit="off")
     assert o.landmark_zoomout
     events = []
     res = match(X, Y, o, landmarks=lm, init="landmarks", cache=False, parallel=False, progress=events.append)
@@ -123,7 +124,7 @@ def test_a_landmark_starts_zoomout_begins_at_the_run_kept(blob_pair, monkeypatch
 
     X, Y = blob_pair
     src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
-    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, landmark_auto=False)  # one run
+    o = replace(PRESETS["default"], k=30, iters=6, samples=300, max_runs=1, landmark_auto=False, landmark_fit="off")
     monkeypatch.setattr(P, "ZOOMOUT_K0", 12)
     seen = []
     real = P.zoomout_iter
@@ -141,12 +142,14 @@ def test_a_landmark_starts_zoomout_begins_at_the_run_kept(blob_pair, monkeypatch
 
 
 def test_the_paper_preset_has_no_zoomout_candidate(blob_pair):
+    import icskm_core.pipeline as P
+
     X, Y = blob_pair
     src = np.random.default_rng(5).choice(X.n_vertices, 6, replace=False)
     o = replace(PRESETS["paper"], k=30, iters=4, samples=300)
-    assert not o.landmark_zoomout
+    assert not o.landmark_zoomout and o.landmark_fit == "off"
     res = match(X, Y, o, landmarks=np.stack([src, src], 1), init="landmarks", cache=False, parallel=False)
-    assert all(r["kind"] != ZOOMOUT_KIND for r in res.init_info.get("restarts", []))
+    assert all(r["kind"] not in (ZOOMOUT_KIND, P.FIT_KIND) for r in res.init_info.get("restarts", []))
 
 
 @pytest.mark.parametrize("margin", [float("-inf"), float("inf")])
@@ -239,6 +242,11 @@ def test_the_descriptor_map_is_a_third_candidate_judged_by_confidence(renumbered
         assert res.init_info.get("kept_run", 0) != 2
     np.testing.assert_array_equal(res.p2p_xy[src], truth[src])
     np.testing.assert_array_equal(res.p2p_yx[truth[src]], src)
+
+
+def test_every_preset_but_paper_has_the_descriptor_map():
+    assert {n: o.landmark_fit for n, o in PRESETS.items()} == {"paper": "off", "default": "wks", "accurate": "wks",
+                                                                "thorough": "wks"}
 
 
 def test_landmark_fit_is_checked():

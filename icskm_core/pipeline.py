@@ -390,10 +390,9 @@ class _Matcher:
         yield InitDone("init", info["kind"], time.perf_counter() - t, start=start, info=info)
         return start
 
-    def _landmark_C(self, k0: int = 20, extra: tuple | None = None):
-        """The landmarks' own functional map (:func:`~icskm_core.init.landmark_fmap`, from the anchors' distance fields)."""
-        return _init.landmark_fmap(self.mesh_x, self.mesh_y, self.sx, self.sy, self.lm, k0=k0,
-                                   distances=(self.anchors.D_x, self.anchors.D_y), extra=extra)
+    def _landmark_C(self):
+        return _init.landmark_fmap(self.mesh_x, self.mesh_y, self.sx, self.sy, self.lm,
+                                   distances=(self.anchors.D_x, self.anchors.D_y))
 
     # ---------------------------------------------------------------- the runs
     def _residual(self, run_maps: "_RunMaps") -> float:
@@ -484,7 +483,8 @@ class _Matcher:
         """The descriptor map's first functional map: :data:`ZOOMOUT_K0` x :data:`ZOOMOUT_K0`, fitted to the landmarks'
         distance descriptors and, with ``landmark_fit="wks"``, the WKS (:func:`~icskm_core.init.landmark_fmap`)."""
         extra = self.descriptors() if self.options.landmark_fit == "wks" else None
-        return self._landmark_C(min(ZOOMOUT_K0, self.options.k), extra)
+        return _init.landmark_fmap(self.mesh_x, self.mesh_y, self.sx, self.sy, self.lm, k0=min(ZOOMOUT_K0, self.options.k),
+                                   distances=(self.anchors.D_x, self.anchors.D_y), extra=extra)
 
     def _zoomout_applies(self, start) -> bool:
         """ZoomOut is a candidate beside the runs (:mod:`icskm_core.zoomout`, from :meth:`_zoomout_start`) after a

@@ -19,6 +19,7 @@ Usage:
          [--tag wide]  (OUT/landmark_counts_wide: another set of pairs, kept apart)
          [--variant remeshed]  (OUT/landmark_counts_remeshed: the target from stress_set.py)
          [--set FIELD=VALUE ...]  (an option of the preset changed in every ICSKM run; give it a --tag)
+         [--save-maps]  (OUT/landmark_counts*/maps/: each ICSKM cell's candidate maps and landmarks, .npz)
 
 With ``--variant`` (one of ``stress_set.py``'s: remeshed, coarse, fine,
 noisy, moved) the target is the stress set's rewritten one (``OUT/stress/``,
@@ -104,9 +105,29 @@ def run_one(task: dict) -> dict:
                 fit = next(c for c in scored if c["kind"] == FIT_KIND)
                 extra["candidates"]["fit"] = {"summary": summarise(err(seen.fit)), **fit}
                 extra["kept"] = "fit" if kept_kind(r.init_info) == FIT_KIND else extra["kept"]
+            if task.get("maps_dir"):  # for studying choosers offline: every candidate's map, not only its scores
+                _save_maps(task, pairs, r, seen)
     exact = float(np.mean(p2p_xy[lm] == truth[lm]))
     exact_yx = None if p2p_yx is None else float(np.mean(p2p_yx[truth[lm]] == lm))
     return {**task, "summary": s, "exact_xy": exact, "exact_yx": exact_yx, "seconds": seconds, **extra}
+
+
+def _save_maps(task: dict, pairs, result, seen) -> None:
+    """``MAPS_DIR/SOURCE_TARGET_COUNT[_VARIANT].npz``: the landmark pairs, the final maps and each candidate's map
+    X -> Y (``run``: the run ZoomOut began at; ``zoomout``; ``fit`` when there is one), written whole or not at all."""
+    import numpy as np
+
+    name = "_".join([task["source"], task["target"], str(task["count"])] + ([task["variant"]] if task.get("variant") else []))
+    maps = {"pairs": pairs, "final_xy": result.p2p_xy, "run": seen.run_map(), "zoomout": seen.zoomout}
+    if result.p2p_yx is not None:
+        maps["final_yx"] = result.p2p_yx
+    if seen.fit is not None:
+        maps["fit"] = seen.fit
+    path = Path(task["maps_dir"]) / f"{name}.npz"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_suffix(".part.npz")
+    np.savez_compressed(part, **maps)
+    part.replace(path)
 
 
 class _Candidates:
@@ -252,6 +273,7 @@ def main() -> None:
     ap.add_argument("--variant", default=None, help="a stress_set.py variant of the target (remeshed, coarse, ...)")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="override an option of the preset in every ICSKM run (with --tag: its rows kept apart)")
+    ap.add_argument("--save-maps", action="store_true", help="also write each ICSKM cell's candidate maps (OUT/.../maps/)")
     a = ap.parse_args()
     root = data_dir() / a.data
     pairs_file = Path(a.pairs) if a.pairs else root / "pairs.txt"
@@ -279,6 +301,10 @@ def main() -> None:
             t["folder"], t["variant"] = folders[t["source"], t["target"]], a.variant
     out = Path(a.out) / ("landmark_counts" + "".join(f"_{x}" for x in (a.tag, a.variant) if x))
     out.mkdir(parents=True, exist_ok=True)
+    if a.save_maps:
+        for t in tasks:
+            if t["method"] == "icskm":
+                t["maps_dir"] = str(out / "maps")
     rows_file = out / f"rows_{a.data}.jsonl"
     done = run_resumable(run_one, tasks, a.jobs, rows_file, row_key,
                          lambda r: f"{r['source']}->{r['target']} {r['count']:>2} lm {r['method']} w={r['weight']} "

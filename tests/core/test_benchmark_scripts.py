@@ -185,3 +185,33 @@ def test_the_kept_candidate_is_read_from_its_run_number_not_its_place():
     assert kept_kind({"restarts": restarts, "kept_run": 1}) == "run"
     assert kept_kind({"restarts": restarts[:1] + [{"run": 1, "kind": "zoomout, refined"}], "kept_run": 1}) == "zoomout, refined"
     assert kept_kind({}) == "run"  # a single run: nothing scored
+
+
+def test_the_landmark_figure_replays_the_engines_keep_rules(tmp_path):
+    """landmark_figure.py: each cell gives the candidate the engine's own margins keep (ZoomOut unless the run is more
+    confident by more than -ZOOMOUT_MARGIN; the descriptor map when FIT_MARGIN more confident than that one), a row
+    without candidates its own map, a later row of a cell replaces an earlier one, and stress variants are left out."""
+    import json
+
+    import landmark_figure
+    from icskm_core.pipeline import FIT_MARGIN, ZOOMOUT_MARGIN
+
+    s = lambda w: {"within_0.025": w - 10, "within_0.05": w}  # noqa: E731
+    cand = lambda c, w: {"confidence": c, "descriptor_distance": 0.3, "summary": s(w)}  # noqa: E731
+    run, zo_close = cand(0.90, 90.0), cand(0.90 + ZOOMOUT_MARGIN / 2, 95.0)  # ZoomOut a little less sure: kept
+    rows = [
+        {"source": "cat0", "target": "cat1", "count": 5, "method": "icskm", "summary": s(1.0),
+         "candidates": {"run": run, "zoomout": zo_close, "fit": cand(zo_close["confidence"] + FIT_MARGIN / 2, 99.0)}},
+        {"source": "cat0", "target": "cat1", "count": 10, "method": "icskm", "summary": s(1.0),
+         "candidates": {"run": run, "zoomout": cand(0.90 + 2 * ZOOMOUT_MARGIN, 95.0),  # far less sure: the run
+                        "fit": cand(0.90 + FIT_MARGIN, 97.0)}},  # as sure as the margin asks: kept
+        {"source": "cat0", "target": "cat1", "count": 20, "method": "icskm", "summary": s(50.0)},
+        {"source": "cat0", "target": "cat1", "count": 20, "method": "icskm", "summary": s(80.0)},  # a later row
+        {"source": "cat0", "target": "cat1", "count": 20, "method": "icskm", "summary": s(5.0), "variant": "coarse"},
+        {"source": "cat0", "target": "cat1", "count": 5, "method": "pyfm-zoomout", "summary": s(93.0)}]
+    f = tmp_path / "rows.jsonl"
+    f.write_text("\n".join(json.dumps(r) for r in rows))
+    icskm, pyfm = landmark_figure.cells([str(f)])
+    assert {k: v["within_0.05"] for k, v in icskm.items()} == {("cat0", "cat1", 5): 95.0, ("cat0", "cat1", 10): 97.0,
+                                                                ("cat0", "cat1", 20): 80.0}
+    assert pyfm == {("cat0", "cat1", 5): s(93.0)}

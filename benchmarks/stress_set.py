@@ -12,10 +12,16 @@ source's triangulation, and the truth goes through the nearest vertex:
 - ``noisy``: ``remeshed`` with every vertex moved along its normal by
   Gaussian noise of 0.2 x the mean edge;
 - ``moved``: ``remeshed``, then a random rotation, translation and scale
-  (0.5 to 2): intrinsic methods must not care.
+  (0.5 to 2): intrinsic methods must not care;
+- ``both``: the source remeshed too (each shape its own triangulation, as
+  a user's two meshes are).  The development pairs share one triangulation
+  between poses, which a spectral method profits from; ``both`` says how
+  much of a ``remeshed`` loss is that profit gone rather than the two
+  meshes differing (BENCHMARKS.md, *Shared triangulations*).
 
 The truth of source vertex i is the rewritten target's vertex nearest to
-the original target's vertex i (``truth.txt``: one line per source vertex);
+the original target's vertex i (for ``both``: source vertex j stands for
+the original source vertex nearest to it) (``truth.txt``: one line per source vertex);
 :func:`truth_through_nearest` is exact when a mesh is rewritten to itself
 (a test checks it).  Nothing is committed: the meshes are written to
 ``OUT/stress/<pair>_<variant>/``.
@@ -33,7 +39,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-VARIANTS = ("remeshed", "coarse", "fine", "noisy", "moved")
+VARIANTS = ("remeshed", "coarse", "fine", "noisy", "moved", "both")
 
 
 def mean_edge(V: np.ndarray, F: np.ndarray) -> float:
@@ -58,7 +64,8 @@ def truth_through_nearest(V_original: np.ndarray, V_new: np.ndarray) -> np.ndarr
 
 
 def make_variant(V: np.ndarray, F: np.ndarray, variant: str, rng) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(V2, F2, truth)``: the target rewritten, and where each original vertex went."""
+    """``(V2, F2, truth)``: the target rewritten, and where each original vertex went (``both`` rewrites the
+    target as ``remeshed`` does; :func:`variant_folder` remeshes the source)."""
     from icskm_core.mesh import Mesh
 
     if variant not in VARIANTS:
@@ -105,8 +112,12 @@ def variant_folder(out: Path, root: Path, source: str, target: str, variant: str
         X, Y = read_mesh(root / f"{source}.off"), read_mesh(root / f"{target}.off")
         rng = np.random.default_rng(list(f"{source}_{target}_{variant}".encode()))
         V2, F2, truth = make_variant(Y.V, Y.F, variant, rng)
+        VX, FX = X.V, X.F
+        if variant == "both":  # source vertex j stands for its nearest original vertex, whose partner is truth[that]
+            VX, FX = remesh(X.V, X.F, 1.0)
+            truth = truth[truth_through_nearest(VX, X.V)]
         folder.mkdir(parents=True, exist_ok=True)
-        write_off(folder / "source.off", X.V, X.F)
+        write_off(folder / "source.off", VX, FX)
         write_off(folder / "target.off", V2, F2)
         write_map(folder / "truth.txt", truth)  # written last: a folder without it is made again
     return folder

@@ -33,6 +33,27 @@ def test_a_remeshed_target_has_its_own_triangulation_and_a_near_truth(blob_pair)
     assert 0.5 < len(V2) / len(Y.V) < 2.0, (len(V2), len(Y.V))  # about the same resolution
 
 
+def test_both_remeshed_gives_the_source_its_own_triangulation_and_the_truth_goes_through_both(blob_pair, tmp_path):
+    pytest.importorskip("gpytoolbox")
+    from icskm_core import read_mesh
+    from icskm_core.io import read_map
+    from icskm_core.mesh import write_off
+
+    X, Y = blob_pair
+    write_off(tmp_path / "x.off", X.V, X.F)
+    write_off(tmp_path / "y.off", Y.V, Y.F)
+    folder = stress_set.variant_folder(tmp_path / "stress", tmp_path, "x", "y", "both")
+    X2, Y2 = read_mesh(folder / "source.off"), read_mesh(folder / "target.off")
+    truth = np.asarray(read_map(folder / "truth.txt"))
+    assert len(truth) == X2.n_vertices and not (len(X2.V) == len(X.V) and np.array_equal(X2.F, X.F))
+    # source vertex j stands for its nearest original vertex o; o's partner (the same vertex of the bent copy)
+    # has a remeshed target vertex within an edge, and that vertex is truth[j]
+    o = stress_set.truth_through_nearest(X2.V, X.V)
+    edge = stress_set.mean_edge(Y.V, Y.F)
+    gap = np.linalg.norm(Y2.V[truth] - Y.V[o], axis=1)
+    assert gap.max() < edge, (gap.max(), edge)
+
+
 def _rows(pairs):
     """Effort rows of two runs each, the second agreeing with the first: (class, confidences, % within 0.05)."""
     return [{"class": c, "runs_scored": [

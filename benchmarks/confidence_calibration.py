@@ -16,7 +16,7 @@ flagged) on the *other* classes, scored on this one.  A plot of confidence
 against % within 0.05 (``confidence.png``).
 
 Usage: python benchmarks/confidence_calibration.py OUT_DIR [--jobs 2] [--sets tosca,scape,stress] [--preset default]
-       [--set OPTION=VALUE ...] [--label NAME]
+       [--set OPTION=VALUE ...] [--label NAME] [--only PAIRS_FILE]  (only these pairs of the tosca and scape sets)
 """
 
 from __future__ import annotations
@@ -169,6 +169,7 @@ def main() -> None:
     ap.add_argument("--preset", default="default")
     ap.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                     help="override an option of the preset (e.g. init_rank=isometry, max_runs=3); the label names it")
+    ap.add_argument("--only", metavar="PAIRS_FILE", help="run only these pairs of the tosca and scape sets (SRC TGT lines)")
     ap.add_argument("--label", help="name of this configuration (default: the preset and the overrides)")
     ap.add_argument("--reuse-confident", metavar="LABEL",
                     help="with only max_runs overridden: take the rows of LABEL whose single run was confident "
@@ -182,6 +183,9 @@ def main() -> None:
     rows_file = folder / f"rows_{label}.jsonl"
     done = read_rows(rows_file, lambda r: r["key"])
     tasks = [dict(t, overrides=overrides, label=label) for t in tasks_for(a.sets.split(","), out, a.preset)]
+    if a.only:  # e.g. the stress set's own pairs, plain, beside their rewritten targets
+        keep = {"_to_".join(ln.split()[:2]) for ln in Path(a.only).read_text().splitlines() if ln.strip() and not ln.startswith("#")}
+        tasks = [t for t in tasks if t["set"].startswith("stress") or t["key"] in keep]
     if a.reuse_confident:
         if set(overrides) - {"max_runs"}:
             raise SystemExit("--reuse-confident applies when only max_runs is overridden")

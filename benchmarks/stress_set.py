@@ -20,8 +20,8 @@ source's triangulation, and the truth goes through the nearest vertex:
   meshes differing (BENCHMARKS.md, *Shared triangulations*).
 
 The truth of source vertex i is the rewritten target's vertex nearest to
-the original target's vertex i (for ``both``: source vertex j stands for
-the original source vertex nearest to it) (``truth.txt``: one line per source vertex);
+the original target's vertex i (``truth.txt``: one line per source vertex;
+for ``both``, source vertex j stands for the original source vertex nearest to it);
 :func:`truth_through_nearest` is exact when a mesh is rewritten to itself
 (a test checks it).  Nothing is committed: the meshes are written to
 ``OUT/stress/<pair>_<variant>/``.

@@ -99,6 +99,11 @@ def option_overrides(settings: list[str]) -> dict:
     return {f: value(v) for f, v in (x.split("=", 1) for x in settings)}
 
 
+def read_pairs(path) -> list[list[str]]:
+    """The ``[source, target]`` pairs of a pairs file (``SRC TGT`` per line; blank lines and ``#`` lines skipped)."""
+    return [ln.split()[:2] for ln in Path(path).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+
+
 def read_rows(path, key) -> dict:
     """The rows a benchmark stored one JSON per line in ``path`` (a resumable run), by ``key(row)``."""
     path = Path(path)

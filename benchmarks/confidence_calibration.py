@@ -30,7 +30,7 @@ from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, machine, map_residual, option_overrides, read_rows, run_rows, write_json  # noqa: E402
+from _common import data_dir, machine, map_residual, option_overrides, read_pairs, read_rows, run_rows, write_json  # noqa: E402
 
 RIGHT = 80.0  # % within 0.05 for a map to count as right
 THRESHOLDS = tuple(round(0.3 + 0.05 * i, 2) for i in range(11))
@@ -44,12 +44,10 @@ def tasks_for(sets: list[str], out: Path, preset: str) -> list[dict]:
         if name in lists:
             data, pairs = lists[name]
             root = data_dir() / data
-            for ln in pairs.read_text().splitlines():
-                if ln.strip() and not ln.startswith("#"):
-                    s, t = ln.split()[:2]
-                    tasks.append({"set": name, "key": f"{s}_to_{t}", "source": str(root / "meshes" / f"{s}.off"),
-                                  "target": str(root / "meshes" / f"{t}.off"), "truth": None, "preset": preset,
-                                  "class": re.sub(r"\d+$", "", s)})
+            for s, t in read_pairs(pairs):
+                tasks.append({"set": name, "key": f"{s}_to_{t}", "source": str(root / "meshes" / f"{s}.off"),
+                              "target": str(root / "meshes" / f"{t}.off"), "truth": None, "preset": preset,
+                              "class": re.sub(r"\d+$", "", s)})
     if "stress" in sets:
         index = out / "stress" / "index.json"
         if not index.exists():
@@ -184,7 +182,7 @@ def main() -> None:
     done = read_rows(rows_file, lambda r: r["key"])
     tasks = [dict(t, overrides=overrides, label=label) for t in tasks_for(a.sets.split(","), out, a.preset)]
     if a.only:  # e.g. the stress set's own pairs, plain, beside their rewritten targets
-        keep = {"_to_".join(ln.split()[:2]) for ln in Path(a.only).read_text().splitlines() if ln.strip() and not ln.startswith("#")}
+        keep = {"_to_".join(p) for p in read_pairs(a.only)}
         tasks = [t for t in tasks if t["set"].startswith("stress") or t["key"] in keep]
     if a.reuse_confident:
         if set(overrides) - {"max_runs"}:

@@ -37,7 +37,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, kept_kind, machine, option_overrides, run_resumable, write_json  # noqa: E402
+from _common import data_dir, kept_kind, machine, option_overrides, read_pairs, run_resumable, write_json  # noqa: E402
 
 
 def _landmarks(n_vertices: int, key: str, most: int = 50):
@@ -277,7 +277,7 @@ def main() -> None:
     a = ap.parse_args()
     root = data_dir() / a.data
     pairs_file = Path(a.pairs) if a.pairs else root / "pairs.txt"
-    pairs = [ln.split()[:2] for ln in pairs_file.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    pairs = read_pairs(pairs_file)
     counts = [int(c) for c in a.counts.split(",")]
     tasks = []
     for s, t in pairs:

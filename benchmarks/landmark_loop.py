@@ -30,7 +30,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir, kept_kind, machine, option_overrides, write_json  # noqa: E402
+from _common import data_dir, kept_kind, machine, option_overrides, read_pairs, write_json  # noqa: E402
 
 
 def _kept(res) -> str | None:
@@ -97,7 +97,7 @@ def main() -> None:
     root = data_dir() / a.data
     out = Path(a.out) / ("landmark_loop" + "".join(f"_{x}" for x in (a.tag, a.variant) if x))
     out.mkdir(parents=True, exist_ok=True)
-    pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    pairs = read_pairs(a.pairs)
     tasks = [{"root": str(root), "source": s, "target": t, "steps": a.steps, "preset": a.preset,
               "stop_at": a.stop_at, "variant": a.variant, "set": overrides} for s, t in pairs
              if not (out / f"{s}_to_{t}.json").exists()]

@@ -124,7 +124,7 @@ def variant_folder(out: Path, root: Path, source: str, target: str, variant: str
 
 
 def main() -> None:
-    from _common import data_dir, write_json
+    from _common import data_dir, read_pairs, write_json
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out")
@@ -134,7 +134,7 @@ def main() -> None:
     a = ap.parse_args()
     root = data_dir() / a.data / "meshes"
     out = Path(a.out) / "stress"
-    pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    pairs = read_pairs(a.pairs)
     index = []
     for s, t in pairs:
         for variant in a.variants.split(","):

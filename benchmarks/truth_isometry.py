@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import data_dir  # noqa: E402
+from _common import data_dir, read_pairs  # noqa: E402
 from landmark_counts import _landmarks  # noqa: E402
 
 
@@ -55,7 +55,7 @@ def main() -> None:
     ap.add_argument("--json")
     a = ap.parse_args()
     root = data_dir() / "tosca" / "meshes"
-    pairs = [ln.split()[:2] for ln in Path(a.pairs).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    pairs = read_pairs(a.pairs)
     rows = [measure(s, t, root) for s, t in pairs]
     print("| pair | median abs(d_X - d_Y) | 90th percentile | median relative | the truth's isometry part |")
     print("|---|---|---|---|---|")

@@ -75,21 +75,52 @@ class OrientationProbe:
         self.rows = np.unique(np.concatenate([self.centres] + self.nbrs))
         e1, e2 = _tangent_frames(np.asarray(mesh_x.vertex_normals)[self.centres])
         self._A = [np.stack([(Vx[nb] - Vx[c]) @ a, (Vx[nb] - Vx[c]) @ b], 1) for c, nb, a, b in zip(self.centres, self.nbrs, e1, e2)]
+        # the same, padded to one (centres, neighbours, 2) array for the batched score: padding rows are zero
+        n_max = max((len(nb) for nb in self.nbrs), default=0)
+        self._A_pad = np.zeros((len(self.centres), n_max, 2))
+        self._nb_pos = np.zeros((len(self.centres), n_max), np.int64)  # positions in rows (padding: the centre's)
+        self._centre_pos = np.searchsorted(self.rows, self.centres)
+        self._nb_pos[:] = self._centre_pos[:, None]
+        for i, (A, nb) in enumerate(zip(self._A, self.nbrs)):
+            self._A_pad[i, : len(nb)] = A
+            self._nb_pos[i, : len(nb)] = np.searchsorted(self.rows, nb)
+        AtA = np.einsum("cni,cnj->cij", self._A_pad, self._A_pad)
+        # a fit whose neighbourhood is nearly flat in one direction is left to least squares (see score)
+        self._well_posed = _det2(AtA) > _SURE * np.einsum("cij,cij->c", AtA, AtA)
 
     def score(self, mesh_y, image: np.ndarray) -> float:
-        """Mean sign of the Jacobian determinant; ``image[i]`` is the target vertex of ``rows[i]``."""
+        """Mean sign of the Jacobian determinant; ``image[i]`` is the target vertex of ``rows[i]``.
+
+        The least-squares Jacobian is ``J = (A^T A)^-1 A^T B``, and ``A^T A`` is positive definite, so
+        ``sign(det J) = sign(det(A^T B))``: every fit is read at once from its 2 x 2 matrix ``A^T B``.  Where
+        that sign is not sure in floating point (a determinant within ``_SURE`` of zero relative to the
+        matrix, as when a neighbourhood's images fall on a line or on one vertex, or a neighbourhood that
+        is nearly flat in one direction), that fit is solved by least squares as before, so the score is
+        the same number either way (``tests/core/test_orientation.py``)."""
         if len(self.centres) == 0:
             return 0.0
-        lookup = dict(zip(self.rows.tolist(), np.asarray(image).tolist()))
+        image = np.asarray(image)
         Vy = np.asarray(mesh_y.V) / np.sqrt(mesh_y.area)
-        yc = np.array([lookup[c] for c in self.centres.tolist()])
+        yc = image[self._centre_pos]
         f1, f2 = _tangent_frames(np.asarray(mesh_y.vertex_normals)[yc])
-        signs = []
-        for A, nb, y, a, b in zip(self._A, self.nbrs, yc, f1, f2):
-            d = Vy[[lookup[j] for j in nb.tolist()]] - Vy[y]
-            B = np.stack([d @ a, d @ b], 1)
-            if not np.all(np.isfinite(B)):
-                continue  # an image without a normal (off the surface the spectrum covers)
-            J = np.linalg.lstsq(A, B, rcond=None)[0]
-            signs.append(np.sign(np.linalg.det(J)))
-        return float(np.mean(signs)) if signs else 0.0
+        d = Vy[image[self._nb_pos]] - Vy[yc][:, None, :]  # (centres, neighbours, 3); padding rows are zero
+        B = np.stack([np.einsum("cnk,ck->cn", d, f1), np.einsum("cnk,ck->cn", d, f2)], axis=2)
+        finite = np.isfinite(B).all(axis=(1, 2))  # an image without a normal (off the surface the spectrum covers)
+        M = np.einsum("cni,cnj->cij", self._A_pad, np.where(finite[:, None, None], B, 0.0))
+        det = _det2(M)
+        signs = np.sign(det)
+        unsure = finite & ~(self._well_posed & (np.abs(det) > _SURE * np.einsum("cij,cij->c", M, M)))
+        for i in np.flatnonzero(unsure):  # the fit as least squares, its B formed as the loop of old formed it
+            e = Vy[image[self._nb_pos[i, : len(self.nbrs[i])]]] - Vy[yc[i]]
+            J = np.linalg.lstsq(self._A[i], np.stack([e @ f1[i], e @ f2[i]], 1), rcond=None)[0]
+            signs[i] = np.sign(np.linalg.det(J))
+        return float(np.mean(signs[finite])) if finite.any() else 0.0
+
+
+#: a 2 x 2 determinant this small relative to the squared norm of its matrix has no sure sign in floating point
+_SURE = 1e-6
+
+
+def _det2(M: np.ndarray) -> np.ndarray:
+    """Determinants of a stack of 2 x 2 matrices."""
+    return M[:, 0, 0] * M[:, 1, 1] - M[:, 0, 1] * M[:, 1, 0]

@@ -4,6 +4,15 @@ kd-trees are useless in 200 dimensions; ``||q||^2 - 2 q.d + ||d||^2`` with
 a float32 GEMM per block is exact (up to float32 rounding of near ties) and
 runs at BLAS speed.  Both directions come out of the same blocks, so
 ``p2p_xy`` and ``p2p_yx`` cost one pass.
+
+The points' squared norms ride in the GEMM as one more column (``[-2 q, 1] .
+[d, ||d||^2]``), so a block is written once and read once (by ``argmin``)
+instead of being read and written again to add them: 1.1 to 2.5 times
+faster per search on this project's sizes.  The GEMM rounds that sum in its
+own order, so about 1 % of the float32 distances differ from the two-pass
+form's in the last bit, and a neighbour can change where two candidates tie
+to float32 precision (5 of 52,565 vertices of ``icskm match david0
+david12``; BENCHMARKS.md, *Run time*).
 """
 
 from __future__ import annotations
@@ -32,6 +41,22 @@ def _prep(A):
     return A, np.einsum("ij,ij->i", A, A)
 
 
+def _ones_column(A: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """``[scale * A, 1]`` (float32, C order): the query side of a GEMM that adds the points' norms."""
+    out = np.empty((A.shape[0], A.shape[1] + 1), np.float32)
+    np.multiply(A, scale, out=out[:, :-1])
+    out[:, -1] = 1.0
+    return out
+
+
+def _norms_row(P: np.ndarray, pp: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """``[scale * P, pp]`` transposed, (k + 1, p) float32: the point side of that GEMM."""
+    out = np.empty((P.shape[1] + 1, P.shape[0]), np.float32)
+    np.multiply(P.T, scale, out=out[:-1])
+    out[-1] = pp
+    return out
+
+
 def nearest(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Index of the nearest row of ``points`` for each row of ``queries``.
 
@@ -44,16 +69,14 @@ def nearest(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
     -------
     (q,) int64 ndarray
     """
-    Q, qq = _prep(queries)
     P, pp = _prep(points)
-    out = np.empty(Q.shape[0], np.int64)
+    # the factor -2 on the (smaller) query side, the norms in the GEMM: D is written once
+    Q1 = _ones_column(np.asarray(queries, dtype=np.float32), -2.0)
+    PT1 = _norms_row(P, pp)
+    out = np.empty(Q1.shape[0], np.int64)
     rows = _block_rows(P.shape[0])
-    PT = np.ascontiguousarray(P.T)
-    Q *= -2.0  # fold the factor into the (smaller) query block: one pass less over D
-    for a in range(0, Q.shape[0], rows):
-        D = Q[a : a + rows] @ PT  # (rows, p) = -2 q.d
-        D += pp[None, :]
-        out[a : a + rows] = np.argmin(D, axis=1)
+    for a in range(0, Q1.shape[0], rows):
+        out[a : a + rows] = np.argmin(Q1[a : a + rows] @ PT1, axis=1)  # (rows, p) = ||d||^2 - 2 q.d
     return out
 
 
@@ -74,11 +97,9 @@ def nearest_both(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     best_yx = np.full(ny, np.inf, np.float32)
     nn_yx = np.zeros(ny, np.int64)
     rows = _block_rows(ny)
-    YT = np.ascontiguousarray(Yf.T)
+    X1, YT1 = _ones_column(Xf, -2.0), _norms_row(Yf, yy)
     for a in range(0, nx, rows):
-        D = Xf[a : a + rows] @ YT  # (rows, ny)
-        D *= -2.0
-        D += yy[None, :]
+        D = X1[a : a + rows] @ YT1  # (rows, ny) = ||y||^2 - 2 x.y
         nn_xy[a : a + rows] = np.argmin(D, axis=1)
         D += xx[a : a + rows, None]
         col = np.argmin(D, axis=0)
@@ -137,11 +158,10 @@ def nearest_ivf(queries: np.ndarray, points: np.ndarray, *, n_lists: int | None 
     cc = np.einsum("ij,ij->i", centres, centres)
     probes = np.empty((Q.shape[0], n_probe), np.int64)
     rows = _block_rows(n_lists)
-    centres_t = -2.0 * centres.T
+    Q1 = _ones_column(Q)  # the queries with the column that adds the norms (cells, then members)
+    centres_t1 = _norms_row(centres, cc, -2.0)
     for a in range(0, Q.shape[0], rows):
-        D = Q[a : a + rows] @ centres_t
-        D += cc[None, :]
-        probes[a : a + rows] = _smallest(D, n_probe)
+        probes[a : a + rows] = _smallest(Q1[a : a + rows] @ centres_t1, n_probe)
     best = np.full(Q.shape[0], np.inf, np.float32)
     out = np.zeros(Q.shape[0], np.int64)
     # queries grouped by probed cell: one small exact GEMM per cell
@@ -149,13 +169,15 @@ def nearest_ivf(queries: np.ndarray, points: np.ndarray, *, n_lists: int | None 
     flat_c = probes.ravel()
     by_cell = np.argsort(flat_c, kind="stable")
     qb = np.concatenate([[0], np.cumsum(np.bincount(flat_c, minlength=n_lists))])
+    P2 = _ones_column(P, -2.0)  # [-2 P, 1]: its last column takes the norms, rows in cell order
+    P2[:, -1] = pp
+    P2 = P2[order]
     for c in range(n_lists):
-        members = order[bounds[c] : bounds[c + 1]]
-        if len(members) == 0 or qb[c] == qb[c + 1]:
+        if bounds[c] == bounds[c + 1] or qb[c] == qb[c + 1]:
             continue
+        members = order[bounds[c] : bounds[c + 1]]
         qs = flat_q[by_cell[qb[c] : qb[c + 1]]]
-        D = Q[qs] @ (-2.0 * P[members].T)
-        D += pp[members][None, :]
+        D = Q1[qs] @ P2[bounds[c] : bounds[c + 1]].T
         j = np.argmin(D, axis=1)
         d = D[np.arange(len(qs)), j]
         better = d < best[qs]

@@ -68,3 +68,23 @@ def test_the_probed_cells_are_the_set_argpartition_gives_ties_and_nans_included(
             assert got.shape == (300, n)
             np.testing.assert_array_equal(np.sort(got, axis=1),
                                           np.sort(np.argpartition(D, n - 1, axis=1)[:, :n], axis=1))
+
+
+def test_exact_search_on_a_spectral_like_embedding_is_nearest_to_float32_precision():
+    """Near ties are real in spectral embeddings: every neighbour found (both ways) is the float64 nearest,
+    or within float32 rounding of it."""
+    rng = np.random.default_rng(3)
+    uv = rng.uniform(0, 1, (6000, 2))
+    freqs = rng.integers(1, 6, (30, 2))
+    emb = lambda t: np.cos(2 * np.pi * t @ freqs.T) / np.sqrt(30)  # noqa: E731
+    P, Q = emb(uv), emb(rng.uniform(0, 1, (1500, 2))) + 0.001 * rng.standard_normal((1500, 30))
+
+    def close_enough(A, B, found):
+        D = (A ** 2).sum(1)[:, None] + (B ** 2).sum(1)[None, :] - 2 * A @ B.T  # float64: exact enough here
+        best, got = D.min(axis=1), D[np.arange(len(A)), found]
+        scale = (A ** 2).sum(1) + (B ** 2).sum(1).max()  # the size of the terms the float32 sum rounds
+        return np.all(got - best <= 1e-6 * scale)
+
+    assert close_enough(Q, P, nearest(Q, P))
+    xy, yx = nearest_both(Q, P)
+    assert close_enough(Q, P, xy) and close_enough(P, Q, yx)
